@@ -8,7 +8,9 @@ use rand_chacha::ChaCha8Rng;
 use sph_core::{Domain, IdealGas, Particles, Vector};
 use sph_kernels::{CubicSpline, Kernel};
 use sph_physics::riemann::{PrimitiveState, RiemannSolverKind};
-use sph_physics::scheme::{GodunovSph, Reconstruction, Scheme, SchemeParameters};
+use sph_physics::scheme::{
+    GodunovSph, Reconstruction, Scheme, SchemeParameters, VolumeInterpolation,
+};
 use sph_physics::timestep::TimeStepParameters;
 use sph_physics::viscosity::ArtificialViscosity;
 use sph_physics::{CflLength, DensityParameters};
@@ -30,11 +32,14 @@ fn parameters() -> SimulationParameters {
 fn scheme<const D: usize>(
     reconstruction: Reconstruction,
     riemann_solver: RiemannSolverKind,
+    interpolation: VolumeInterpolation,
 ) -> GodunovSph {
     <GodunovSph as Scheme<D>>::configured(&SchemeParameters {
         gamma: 1.4,
         riemann_solver,
         reconstruction,
+        interpolation,
+        kernel_variance: CubicSpline.variance::<D>(),
     })
 }
 
@@ -100,25 +105,22 @@ fn random_box<const D: usize>(side: usize, seed: u64) -> (Particles<D>, Domain<D
 }
 
 fn check<const D: usize>(box_side: usize) {
-    for (reconstruction, solver) in [
-        (Reconstruction::FirstOrder, RiemannSolverKind::Exact),
-        (Reconstruction::Muscl, RiemannSolverKind::Exact),
-        (Reconstruction::Muscl, RiemannSolverKind::Hllc),
+    use VolumeInterpolation::{Cubic, Delta, Linear};
+    for (reconstruction, solver, volumes) in [
+        (Reconstruction::FirstOrder, RiemannSolverKind::Exact, Delta),
+        (Reconstruction::Muscl, RiemannSolverKind::Exact, Delta),
+        (Reconstruction::Muscl, RiemannSolverKind::Hllc, Linear),
+        (Reconstruction::Muscl, RiemannSolverKind::Exact, Cubic),
     ] {
+        let case = format!("{D}D {reconstruction:?} {solver:?} {volumes:?}");
         let (p, d) = shock_tube::<D>();
-        let drift = energy_drift(p, d, scheme::<D>(reconstruction, solver));
-        println!("{D}D shock tube {reconstruction:?} {solver:?}: {drift:.2e}");
-        assert!(
-            drift <= 1e-12,
-            "{D}D shock tube {reconstruction:?} {solver:?}: {drift:e}"
-        );
+        let drift = energy_drift(p, d, scheme::<D>(reconstruction, solver, volumes));
+        println!("shock tube {case}: {drift:.2e}");
+        assert!(drift <= 1e-12, "shock tube {case}: {drift:e}");
         let (p, d) = random_box::<D>(box_side, 3);
-        let drift = energy_drift(p, d, scheme::<D>(reconstruction, solver));
-        println!("{D}D random box {reconstruction:?} {solver:?}: {drift:.2e}");
-        assert!(
-            drift <= 1e-12,
-            "{D}D random box {reconstruction:?} {solver:?}: {drift:e}"
-        );
+        let drift = energy_drift(p, d, scheme::<D>(reconstruction, solver, volumes));
+        println!("random box {case}: {drift:.2e}");
+        assert!(drift <= 1e-12, "random box {case}: {drift:e}");
     }
 }
 

@@ -142,9 +142,13 @@ pub struct SchemeConfig {
     /// Godunov SPH: the Riemann solver, `"exact"` or `"hllc"`.
     #[serde(default = "default_riemann_solver")]
     pub riemann_solver: RiemannSolverConfig,
-    /// Godunov SPH: `"first_order"` (default) or `"muscl"` (second order in space).
+    /// Godunov SPH: `"muscl"` (default; second order in space) or `"first_order"`.
     #[serde(default = "default_reconstruction")]
     pub reconstruction: ReconstructionConfig,
+    /// Godunov SPH: the specific-volume integral, `"delta"` (the lecture
+    /// notes' form), `"linear"` or `"cubic"` (default; Inutsuka 2002).
+    #[serde(default = "default_interpolation")]
+    pub interpolation: InterpolationConfig,
     /// Artificial viscosity (not used by `gsph`).
     #[serde(default)]
     pub viscosity: ViscosityConfig,
@@ -170,13 +174,30 @@ pub enum ReconstructionConfig {
     Muscl,
 }
 
+/// The specific-volume integral of Godunov SPH.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InterpolationConfig {
+    /// Delta functions: `1/rho_i^2`, `1/rho_j^2`.
+    Delta,
+    /// `1/rho` linear between the particles.
+    Linear,
+    /// `1/rho` cubic (Hermite) between the particles.
+    Cubic,
+}
+
+fn default_interpolation() -> InterpolationConfig {
+    // The most accurate (docs/theory/gsph.md, "Measured accuracy").
+    InterpolationConfig::Cubic
+}
+
 fn default_riemann_solver() -> RiemannSolverConfig {
     RiemannSolverConfig::Exact
 }
 fn default_reconstruction() -> ReconstructionConfig {
-    // MUSCL is not yet the default: it still raises a spurious compression
-    // ahead of Sod's rarefaction (see docs/theory/gsph.md).
-    ReconstructionConfig::FirstOrder
+    // Second order: lower L1 errors than first order on every shock tube
+    // measured (docs/theory/gsph.md).
+    ReconstructionConfig::Muscl
 }
 
 fn default_smoothing_length() -> SmoothingLengthMode {

@@ -8,9 +8,9 @@ mod output;
 pub mod presets;
 
 pub use config::{
-    CflLengthConfig, Config, ConfigError, EosConfig, Format, Integrator, NeighbourConfig,
-    OutputConfig, ProblemConfig, ProblemKind, ReconstructionConfig, RiemannSolverConfig,
-    SchemeConfig, SmoothingLengthMode, StateConfig, TimeConfig, ViscosityConfig, ViscosityKind,
-    apply_override, parse_config,
+    CflLengthConfig, Config, ConfigError, EosConfig, Format, Integrator, InterpolationConfig,
+    NeighbourConfig, OutputConfig, ProblemConfig, ProblemKind, ReconstructionConfig,
+    RiemannSolverConfig, SchemeConfig, SmoothingLengthMode, StateConfig, TimeConfig,
+    ViscosityConfig, ViscosityKind, apply_override, parse_config,
 };
 pub use output::{DiagnosticsRow, DiagnosticsWriter, write_atomically, write_csv_snapshot};

@@ -99,6 +99,27 @@ pub trait Kernel: Copy + Default + Send + Sync + core::fmt::Debug + 'static {
         self.w::<D>(0.0, 1.0).powf(1.0 / D as f64)
     }
 
+    /// The second moment of `W` along one axis, in units of `h^2`:
+    /// `sigma^2 = (1/D) ∫ r^2 W(r, 1) d^D x` (for the Gaussian `1/2`, less
+    /// the truncation). Godunov SPH's interpolated volume integrals use it to
+    /// treat a kernel as the Gaussian of the same width (Inutsuka 2002,
+    /// whose equations are exact for the Gaussian). Computed by Simpson's
+    /// rule on 2048 intervals: not for inner loops.
+    fn variance<const D: usize>(&self) -> f64 {
+        const N: usize = 2048;
+        let step = Self::SUPPORT / N as f64;
+        let integrand = |k: usize| {
+            let r = k as f64 * step;
+            r.powi(D as i32 + 1) * self.w::<D>(r, 1.0)
+        };
+        let mut sum = integrand(0) + integrand(N);
+        for k in 1..N {
+            sum += integrand(k) * if k % 2 == 1 { 4.0 } else { 2.0 };
+        }
+        // (1/D) ∫ r^2 W d^D x = V_D ∫ r^(D+1) W dr, V_D the unit ball volume.
+        sph_core::unit_ball_volume::<D>() * sum * step / 3.0
+    }
+
     /// `W(r, h)` and `dW/dr` at separation `r >= 0` for smoothing length `h > 0`.
     #[inline(always)]
     fn evaluate<const D: usize>(&self, r: f64, h: f64) -> KernelValue {

@@ -22,7 +22,7 @@ pub enum CflLength {
 /// Per-particle results of a force pass besides `dv/dt` and `du/dt`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ForceOutput {
-    /// `min_j L_ij / (c_i + |v_i - v_j|)` over the neighbours (and
+    /// `min_j L_ij / v_sig,ij` over the neighbours ([`Scheme::signal_speed`]; and
     /// `h_i / c_i` for the particle alone): the CFL time scale before the
     /// Courant factor.
     pub cfl_time: Vec<f64>,
@@ -101,9 +101,9 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
                     CflLength::SmoothingLength => vi.smoothing_length.min(vj.smoothing_length),
                     CflLength::Separation => r,
                 };
-                cfl = cfl.min(length / (vi.sound_speed + dv.norm()));
                 if r == 0.0 {
                     // Coincident particles exert no pressure force on each other.
+                    cfl = cfl.min(length / (vi.sound_speed + dv.norm()));
                     continue;
                 }
                 let unit = dx / r;
@@ -114,6 +114,7 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
                     grad_w_i: unit * kernel.dw_dr::<D>(r, vi.smoothing_length),
                     grad_w_j: unit * kernel.dw_dr::<D>(r, vj.smoothing_length),
                 };
+                cfl = cfl.min(length / scheme.signal_speed(&vi, &vj, &geometry));
                 let pi = viscosity.pi(&ViscosityPair {
                     dx,
                     r,

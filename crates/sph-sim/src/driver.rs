@@ -10,7 +10,7 @@ use sph_io::{
 use sph_kernels::{Kernel, KernelVisitor};
 use sph_physics::riemann::PrimitiveState;
 use sph_physics::riemann::RiemannSolverKind;
-use sph_physics::scheme::{Reconstruction, SchemeParameters};
+use sph_physics::scheme::{Reconstruction, SchemeParameters, VolumeInterpolation};
 use sph_physics::timestep::{Limiter, TimeStepParameters};
 use sph_physics::viscosity::{ArtificialViscosity, Monaghan1988Viscosity, Monaghan1997Viscosity};
 use sph_physics::{CflLength, DensityParameters, Scheme, SchemeVisitor, SmoothingLength};
@@ -146,7 +146,7 @@ fn run_in<const D: usize>(
                 type Output = Result<RunSummary, RunError>;
                 fn visit<S: Scheme<D>>(self) -> Self::Output {
                     let job = self.job;
-                    let scheme = S::configured(&scheme_parameters(job.config));
+                    let scheme = S::configured(&scheme_parameters::<K, D>(job.config));
                     run_with::<D, K, S>(self.kernel, scheme, job.config, job.out_dir, job.observer)
                 }
             }
@@ -162,8 +162,9 @@ fn run_in<const D: usize>(
     })
 }
 
-/// The scheme parameters a configuration describes.
-pub fn scheme_parameters(config: &Config) -> SchemeParameters {
+/// The scheme parameters a configuration describes, for kernel `K` in `D`
+/// dimensions.
+pub fn scheme_parameters<K: Kernel, const D: usize>(config: &Config) -> SchemeParameters {
     SchemeParameters {
         gamma: config.eos.gamma,
         riemann_solver: match config.scheme.riemann_solver {
@@ -174,6 +175,12 @@ pub fn scheme_parameters(config: &Config) -> SchemeParameters {
             sph_io::ReconstructionConfig::FirstOrder => Reconstruction::FirstOrder,
             sph_io::ReconstructionConfig::Muscl => Reconstruction::Muscl,
         },
+        interpolation: match config.scheme.interpolation {
+            sph_io::InterpolationConfig::Delta => VolumeInterpolation::Delta,
+            sph_io::InterpolationConfig::Linear => VolumeInterpolation::Linear,
+            sph_io::InterpolationConfig::Cubic => VolumeInterpolation::Cubic,
+        },
+        kernel_variance: K::default().variance::<D>(),
     }
 }
 

@@ -99,3 +99,37 @@ fn central_values_are_the_published_ones() {
     assert!((WendlandC4.w::<2>(0.0, 0.5) - 9.0 / PI).abs() < 1e-13);
     assert!((WendlandC6.w::<1>(0.0, 0.5) - 55.0 / 32.0).abs() < 1e-13);
 }
+
+/// The axis variance against values worked out by hand: `h^2/3` for the
+/// cubic spline in 1D (`2 [∫_0^1 x^2 (2/3)(1 - 3x^2/2 + 3x^3/4) dx +
+/// ∫_1^2 x^2 (2 - x)^3/6 dx] = 1/3`), `h^2/2` for the Gaussian in every
+/// dimension (less the truncation at 3h, below 1e-2), and the same second
+/// moment from a direct sum over a fine 2D grid.
+#[test]
+fn variance_matches_hand_computed_values() {
+    use sph_kernels::Kernel;
+    let m4 = CubicSpline.variance::<1>();
+    assert!((m4 - 1.0 / 3.0).abs() < 1e-9, "M4 1D variance {m4}");
+    for v in [
+        Gaussian.variance::<1>(),
+        Gaussian.variance::<2>(),
+        Gaussian.variance::<3>(),
+    ] {
+        assert!(v < 0.5 && v > 0.49, "Gaussian variance {v}");
+    }
+    let n = 1200;
+    let step = 2.0 * QuinticSpline::SUPPORT / n as f64;
+    let mut sum = 0.0;
+    for a in 0..n {
+        for b in 0..n {
+            let x = -QuinticSpline::SUPPORT + (a as f64 + 0.5) * step;
+            let y = -QuinticSpline::SUPPORT + (b as f64 + 0.5) * step;
+            sum += x * x * QuinticSpline.w::<2>((x * x + y * y).sqrt(), 1.0) * step * step;
+        }
+    }
+    let v = QuinticSpline.variance::<2>();
+    assert!(
+        (v - sum).abs() < 1e-5 * v,
+        "M6 2D variance {v} vs grid {sum}"
+    );
+}

@@ -1,34 +1,41 @@
 //! Godunov SPH (Inutsuka 2002).
 
-use super::{PairGeometry, ParticleView, Reconstruction, Scheme, SchemeParameters};
+use super::{
+    PairGeometry, ParticleView, Reconstruction, Scheme, SchemeParameters, VolumeInterpolation,
+};
 use crate::riemann::{PrimitiveState, RiemannSolverKind, star_state};
 use sph_core::Vector;
 
-/// Godunov SPH in the lecture notes' simplest form (Inutsuka 2002, with the
-/// kernel product approximated by delta functions), per pair a Riemann
-/// problem along `e_ij = (x_i - x_j)/|x_i - x_j|` with the left state from
-/// `j` and the right state from `i`:
+/// Godunov SPH (Inutsuka 2002): per pair a Riemann problem along
+/// `e_ij = (x_i - x_j)/|x_i - x_j|` with the left state from `j` and the
+/// right state from `i`, whose star pressure and velocity drive
 ///
 /// ```text
-/// G_ij    = grad_i W(x_ij, h_i) / rho_i^2 + grad_i W(x_ij, h_j) / rho_j^2
+/// G_ij    = V_ij^2(h_i) grad_i W(x_ij, h_i) + V_ij^2(h_j) grad_i W(x_ij, h_j)
 /// dv_i/dt = -sum_j m_j P*_ij G_ij
 /// du_i/dt = -sum_j m_j P*_ij (v*_ij - v_i - dv_i/dt dt/2) . G_ij
 /// ```
 ///
-/// `P*_ij`, `u*_ij` from the exact solver or HLLC, on the particles' states
-/// or on MUSCL states at the pair's midpoint; `v*_ij = u*_ij e_ij` plus the
-/// transverse velocity, which does not enter since `G_ij` is along `e_ij`.
-/// With the update `v^{n+1} = v^n + a dt`, `u^{n+1} = u^n + du dt` (any
-/// position update), total energy is conserved to round-off: the `v*` terms
-/// cancel pairwise (`P*`, `u* e` symmetric, `G` antisymmetric) and the rest
-/// is exactly `-(|v^{n+1}|^2 - |v^n|^2)/2` per particle (see
-/// `docs/theory/gsph.md`). No artificial viscosity: the Riemann solver
-/// provides the dissipation.
+/// `V_ij^2(h)` is the specific-volume integral: `1/rho_i^2` and `1/rho_j^2`
+/// for the lecture notes' delta-function form, or Inutsuka's linear and
+/// cubic interpolations of `1/rho` along the pair ([`VolumeInterpolation`],
+/// [`Self::volumes`]). `P*_ij`, `u*_ij` come from the exact solver or HLLC, on
+/// the particles' states or on MUSCL states at the interface `s*_ij`;
+/// `v*_ij = u*_ij e_ij` plus the transverse velocity, which does not enter
+/// since `G_ij` is along `e_ij`. With the update `v^{n+1} = v^n + a dt`,
+/// `u^{n+1} = u^n + du dt` (any position update), total energy is conserved
+/// to round-off: the `v*` terms cancel pairwise (`P*`, `u* e` and
+/// `V_ij^2` symmetric, `G` antisymmetric) and the rest is exactly
+/// `-(|v^{n+1}|^2 - |v^n|^2)/2` per particle (see `docs/theory/gsph.md`).
+/// No artificial viscosity: the Riemann solver provides the dissipation.
 #[derive(Clone, Copy, Debug)]
 pub struct GodunovSph {
     gamma: f64,
     solver: RiemannSolverKind,
     reconstruction: Reconstruction,
+    interpolation: VolumeInterpolation,
+    /// The kernel's axis variance in units of `h^2`.
+    kernel_variance: f64,
     /// The time step the MUSCL states are centred on.
     dt: f64,
 }
@@ -38,36 +45,134 @@ impl Default for GodunovSph {
         Self {
             gamma: 1.4,
             solver: RiemannSolverKind::Exact,
-            // As the configuration's default (see docs/theory/gsph.md).
-            reconstruction: Reconstruction::FirstOrder,
+            // As the configuration's defaults (see docs/theory/gsph.md).
+            reconstruction: Reconstruction::Muscl,
+            interpolation: VolumeInterpolation::Cubic,
+            // The Gaussian's.
+            kernel_variance: 0.5,
             dt: 0.0,
         }
     }
 }
 
+/// The specific-volume weights of a pair and the interface position.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Volumes {
+    /// `V_ij^2(h_i)`.
+    with_h_i: f64,
+    /// `V_ij^2(h_j)`.
+    with_h_j: f64,
+    /// `s*_ij`, the interface's offset from the midpoint along `e_ij`.
+    interface: f64,
+}
+
 impl GodunovSph {
+    /// The volume integrals of the pair (Inutsuka 2002, section 3).
+    ///
+    /// Along the pair, with `s` measured from the midpoint along `e_ij`
+    /// (`i` at `s = r/2`), the specific volume `V(s) = 1/rho` is
+    /// interpolated, and the product of the two kernels is treated as the
+    /// Gaussian's, `W(x - x_i, h) W(x - x_j, h) ∝ W(x_ij, h) exp(-s^2 / (2 s_h^2))`,
+    /// a weight centred on the midpoint with variance `s_h^2 = sigma^2 h^2 / 4`
+    /// (`sigma^2` the kernel's axis variance; `h^2/8` for the Gaussian). Then
+    /// `V_ij^2(h)` is the weighted mean of `V(s)^2`, and `s*` the weighted
+    /// mean of `s` with weight `V^2` (where the pressure acts):
+    ///
+    /// ```text
+    /// linear  V = C s + D,              C = (V_i - V_j)/r,  D = (V_i + V_j)/2
+    ///         V_ij^2 = C^2 s_h^2 + D^2,  s* = 2 C D s_h^2 / V_ij^2
+    /// cubic   V = A s^3 + B s^2 + C s + D, matching V and V' = -(grad rho . e)/rho^2 at both ends:
+    ///         A = -2 (V_i - V_j)/r^3 + (V'_i + V'_j)/r^2,   B = (V'_i - V'_j)/(2 r)
+    ///         C = 3 (V_i - V_j)/(2 r) - (V'_i + V'_j)/4,     D = (V_i + V_j)/2 - (V'_i - V'_j) r/8
+    ///         V_ij^2 = 15 A^2 s_h^6 + 3 (2AC + B^2) s_h^4 + (2BD + C^2) s_h^2 + D^2
+    ///         s* = [30 AB s_h^6 + 6 (AD + BC) s_h^4 + 2 CD s_h^2] / V_ij^2
+    /// ```
+    ///
+    /// (the Gaussian's moments `<s^2> = s_h^2`, `<s^4> = 3 s_h^4`,
+    /// `<s^6> = 15 s_h^6`). Each `h` gets its own `V_ij^2(h)`; `s*` uses the
+    /// mean `h` and is kept within the pair (`|s*| <= r/2`). All are
+    /// symmetric in `i <-> j` (`s*` changes sign with `e_ij`), which the
+    /// conservation of momentum and energy needs.
+    fn volumes<const D: usize>(
+        &self,
+        i: &ParticleView<D>,
+        j: &ParticleView<D>,
+        r: f64,
+        e: Vector<D>,
+    ) -> Volumes {
+        let (v_i, v_j) = (1.0 / i.density, 1.0 / j.density);
+        let spread = |h: f64| 0.25 * self.kernel_variance * h * h;
+        let h_mean = 0.5 * (i.smoothing_length + j.smoothing_length);
+        let (with_h_i, with_h_j, interface) = match self.interpolation {
+            VolumeInterpolation::Delta => (v_i * v_i, v_j * v_j, 0.0),
+            VolumeInterpolation::Linear => {
+                let c = (v_i - v_j) / r;
+                let d = 0.5 * (v_i + v_j);
+                let mean = |s2: f64| c * c * s2 + d * d;
+                let s2 = spread(h_mean);
+                (
+                    mean(spread(i.smoothing_length)),
+                    mean(spread(j.smoothing_length)),
+                    2.0 * c * d * s2 / mean(s2),
+                )
+            }
+            VolumeInterpolation::Cubic => {
+                let slope_i = -i.grad_density.dot(e) * v_i * v_i;
+                let slope_j = -j.grad_density.dot(e) * v_j * v_j;
+                let (sum, diff) = (slope_i + slope_j, slope_i - slope_j);
+                let a = -2.0 * (v_i - v_j) / (r * r * r) + sum / (r * r);
+                let b = 0.5 * diff / r;
+                let c = 1.5 * (v_i - v_j) / r - 0.25 * sum;
+                let d = 0.5 * (v_i + v_j) - 0.125 * diff * r;
+                let mean = |s2: f64| {
+                    15.0 * a * a * s2 * s2 * s2
+                        + 3.0 * (2.0 * a * c + b * b) * s2 * s2
+                        + (2.0 * b * d + c * c) * s2
+                        + d * d
+                };
+                let s2 = spread(h_mean);
+                let first = 30.0 * a * b * s2 * s2 * s2
+                    + 6.0 * (a * d + b * c) * s2 * s2
+                    + 2.0 * c * d * s2;
+                (
+                    mean(spread(i.smoothing_length)),
+                    mean(spread(j.smoothing_length)),
+                    first / mean(s2),
+                )
+            }
+        };
+        Volumes {
+            with_h_i,
+            with_h_j,
+            interface: interface.clamp(-0.5 * r, 0.5 * r),
+        }
+    }
+
     /// MUSCL states for the pair (after Inutsuka 2002; the weights as in
     /// Murante et al. 2011): each particle's state is extrapolated along
-    /// `e_ij` with its limited SPH gradient towards the midpoint and half a
+    /// `e_ij` with its limited SPH gradient to the interface `s*` and half a
     /// time step back along its characteristic,
     ///
     /// ```text
-    /// q_L = q_j + r (dq/ds)_j (1 - c_j dt / r) / 2
-    /// q_R = q_i - r (dq/ds)_i (1 - c_i dt / r) / 2
+    /// q_L = q_j + (dq/ds)_j (r/2 + s* - c_j dt/2)
+    /// q_R = q_i - (dq/ds)_i (r/2 - s* - c_i dt/2)
     /// ```
     ///
-    /// The gradients are limited per particle (Barth-Jespersen, in
-    /// [`crate::gradient_pass`]), so the states stay within the values around
-    /// each particle: no new extrema. Following Inutsuka (2002), a strongly
-    /// approaching pair (`3 (u_L - u_R) > min(c_i, c_j)`, a shock) keeps first
-    /// order, and velocity slopes of opposite sign are dropped. The time
-    /// centring matters: spatial reconstruction alone with the forward update
-    /// is unstable.
+    /// (distances below zero count as zero). The gradients are limited per
+    /// particle (Barth-Jespersen, in [`crate::gradient_pass`]), so the
+    /// states stay within the values around each particle: no new extrema.
+    /// Following Inutsuka (2002), a strongly approaching pair
+    /// (`3 (u_L - u_R) > min(c_i, c_j)`, a shock) keeps first order, and
+    /// velocity slopes of opposite sign are dropped. The time centring
+    /// matters: spatial reconstruction alone with the forward update is
+    /// unstable.
+    #[allow(clippy::too_many_arguments)]
     fn reconstruct<const D: usize>(
         &self,
         i: &ParticleView<D>,
         j: &ParticleView<D>,
-        g: &PairGeometry<D>,
+        r: f64,
+        interface: f64,
         e: Vector<D>,
         left: &mut PrimitiveState,
         right: &mut PrimitiveState,
@@ -75,23 +180,24 @@ impl GodunovSph {
         if 3.0 * (left.u - right.u) > i.sound_speed.min(j.sound_speed) {
             return;
         }
-        let r = g.r;
-        let weight = |c: f64| (0.5 * (1.0 - c * self.dt / r)).max(0.0);
-        let (w_j, w_i) = (weight(j.sound_speed), weight(i.sound_speed));
+        let reach_j = (0.5 * r + interface - 0.5 * j.sound_speed * self.dt).max(0.0);
+        let reach_i = (0.5 * r - interface - 0.5 * i.sound_speed * self.dt).max(0.0);
         let velocity_slope = |p: &ParticleView<D>| {
             (0..D)
                 .map(|a| e[a] * p.grad_velocity[a].dot(e))
                 .sum::<f64>()
         };
-        let (du_j, du_i) = (r * velocity_slope(j), r * velocity_slope(i));
+        let (du_j, du_i) = (velocity_slope(j), velocity_slope(i));
         let (l, rr) = (*left, *right);
-        left.rho = l.rho + w_j * r * j.grad_density.dot(e);
-        left.p = l.p + w_j * r * j.grad_pressure.dot(e);
-        right.rho = rr.rho - w_i * r * i.grad_density.dot(e);
-        right.p = rr.p - w_i * r * i.grad_pressure.dot(e);
+        // Within the pair's own values: no new extremum at the interface.
+        let within = |q: f64, a: f64, b: f64| q.clamp(a.min(b), a.max(b));
+        left.rho = within(l.rho + reach_j * j.grad_density.dot(e), l.rho, rr.rho);
+        left.p = within(l.p + reach_j * j.grad_pressure.dot(e), l.p, rr.p);
+        right.rho = within(rr.rho - reach_i * i.grad_density.dot(e), l.rho, rr.rho);
+        right.p = within(rr.p - reach_i * i.grad_pressure.dot(e), l.p, rr.p);
         if du_j * du_i > 0.0 {
-            left.u = l.u + w_j * du_j;
-            right.u = rr.u - w_i * du_i;
+            left.u = within(l.u + reach_j * du_j, l.u, rr.u);
+            right.u = within(rr.u - reach_i * du_i, l.u, rr.u);
         }
     }
 }
@@ -107,6 +213,8 @@ impl<const D: usize> Scheme<D> for GodunovSph {
             gamma: p.gamma,
             solver: p.riemann_solver,
             reconstruction: p.reconstruction,
+            interpolation: p.interpolation,
+            kernel_variance: p.kernel_variance,
             dt: 0.0,
         }
     }
@@ -124,16 +232,43 @@ impl<const D: usize> Scheme<D> for GodunovSph {
         _pi: f64,
     ) -> (Vector<D>, f64) {
         let e = g.dx / g.r;
+        let volumes = self.volumes(i, j, g.r, e);
         let mut left = PrimitiveState::new(j.density, j.velocity.dot(e), j.pressure);
         let mut right = PrimitiveState::new(i.density, i.velocity.dot(e), i.pressure);
         if self.reconstruction == Reconstruction::Muscl {
-            self.reconstruct(i, j, g, e, &mut left, &mut right);
+            self.reconstruct(i, j, g.r, volumes.interface, e, &mut left, &mut right);
         }
         let (p_star, u_star) = star_state(self.solver, self.gamma, left, right);
-        let grad = g.grad_w_i / (i.density * i.density) + g.grad_w_j / (j.density * j.density);
+        let grad = g.grad_w_i * volumes.with_h_i + g.grad_w_j * volumes.with_h_j;
         let acceleration = grad * (-j.mass * p_star);
         let du = -j.mass * p_star * (u_star * e.dot(grad) - i.velocity.dot(grad));
         (acceleration, du)
+    }
+
+    /// The fastest wave of the pair's Riemann problem relative to the gas
+    /// it enters, plus the relative speed: `max(a_L, a_R) + |v_i - v_j|`
+    /// (never below the notes' `c_i + |v_i - v_j|`: counting only approach,
+    /// as Monaghan's signal speed does, let the forward energy update of
+    /// expanding gas run negative in the first steps of Sod with HLLC), with `a_K = c_K` for a rarefaction and the shock's Lagrangian speed
+    /// `c_K sqrt(1 + (gamma+1)/(2 gamma) (p*/p_K - 1))` where `p* > p_K`
+    /// (Toro 2009, eq. 9.44), `p*` from the linearised (PVRS) estimate
+    /// `(p_L + p_R)/2 - (u_R - u_L)(rho_L + rho_R)(c_L + c_R)/8` (Toro eq. 9.20)
+    /// on the particles' states.
+    #[inline]
+    fn signal_speed(&self, i: &ParticleView<D>, j: &ParticleView<D>, g: &PairGeometry<D>) -> f64 {
+        let e = g.dx / g.r;
+        let (u_l, u_r) = (j.velocity.dot(e), i.velocity.dot(e));
+        let p_star = (0.5 * (j.pressure + i.pressure)
+            - 0.125 * (u_r - u_l) * (j.density + i.density) * (j.sound_speed + i.sound_speed))
+            .max(0.0);
+        let wave = |c: f64, p: f64| {
+            if p_star > p && p > 0.0 {
+                c * (1.0 + (self.gamma + 1.0) / (2.0 * self.gamma) * (p_star / p - 1.0)).sqrt()
+            } else {
+                c
+            }
+        };
+        wave(j.sound_speed, j.pressure).max(wave(i.sound_speed, i.pressure)) + g.dv.norm()
     }
 
     /// Adds the `-dv_i/dt dt/2` part of the energy equation:

@@ -32,6 +32,21 @@ pub enum Reconstruction {
     Muscl,
 }
 
+/// How Godunov SPH approximates the specific-volume integral
+/// `V_ij^2 = ∫ (1/rho(x))^2 W(x - x_i, h) W(x - x_j, h) dx / W(x_ij, h)` of its
+/// equation of motion (Inutsuka 2002, section 3; `docs/theory/gsph.md`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VolumeInterpolation {
+    /// The lecture notes' simplest form, the kernel product taken as delta
+    /// functions: `1/rho_i^2` with `h_i` and `1/rho_j^2` with `h_j`.
+    Delta,
+    /// `1/rho` linear between the particles: `V_ij^2 = C^2 sigma^2 + D^2`.
+    Linear,
+    /// `1/rho` a cubic (Hermite) polynomial matching the values and the SPH
+    /// density gradients at both particles.
+    Cubic,
+}
+
 /// What a scheme may be configured with (schemes that need nothing ignore
 /// it).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,6 +57,11 @@ pub struct SchemeParameters {
     pub riemann_solver: RiemannSolverKind,
     /// The reconstruction of Godunov SPH.
     pub reconstruction: Reconstruction,
+    /// The volume integral of Godunov SPH.
+    pub interpolation: VolumeInterpolation,
+    /// The kernel's second moment along one axis in units of `h^2`
+    /// ([`sph_kernels::Kernel::variance`]), for the interpolated volumes.
+    pub kernel_variance: f64,
 }
 
 /// One particle's state as the pair interaction reads it.
@@ -123,6 +143,19 @@ pub trait Scheme<const D: usize>: Default + Send + Sync + 'static {
         pair: &PairGeometry<D>,
         pi: f64,
     ) -> (Vector<D>, f64);
+
+    /// The signal speed of the pair for the CFL condition,
+    /// `dt_i = C_cfl min_j L_ij / v_sig,ij`; by default the lecture notes'
+    /// `c_i + |v_i - v_j|`.
+    #[inline]
+    fn signal_speed(
+        &self,
+        i: &ParticleView<D>,
+        _j: &ParticleView<D>,
+        pair: &PairGeometry<D>,
+    ) -> f64 {
+        i.sound_speed + pair.dv.norm()
+    }
 
     /// The time step the next force pass is for (the driver's best estimate:
     /// the last step), for schemes whose pair terms depend on it.

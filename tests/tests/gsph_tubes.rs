@@ -1,0 +1,268 @@
+//! Godunov SPH end to end, as `sph-run run ... --set scheme.kind="gsph"`
+//! runs it: the blast wave's shock and the flat velocity behind it, L1
+//! errors against `sph` on Sod and the blast at resolutions 200, 400 and
+//! 800, Toro's five tests, and 2D and 3D tubes against the 1D profile.
+
+use sph_io::{Config, apply_override, parse_config, presets};
+use sph_setups::L1Errors;
+use std::path::{Path, PathBuf};
+
+fn config(problem: &str, sets: &[String]) -> Config {
+    let mut doc: toml::Table = presets::preset(problem).unwrap().toml.parse().unwrap();
+    for s in sets {
+        apply_override(&mut doc, s).unwrap();
+    }
+    parse_config(&toml::to_string(&doc).unwrap()).unwrap()
+}
+
+struct Run {
+    l1: L1Errors,
+    dir: PathBuf,
+    config: Config,
+}
+
+fn run(problem: &str, sets: &[String]) -> Run {
+    let name =
+        format!("{problem}-{}", sets.join("-")).replace(['=', '.', '"', '{', '}', ',', ' '], "_");
+    let dir = std::env::temp_dir().join(format!("sph-gsph-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let config = config(problem, sets);
+    let summary = sph_sim::run(&config, &dir, &mut ()).unwrap();
+    Run {
+        l1: summary.l1.unwrap(),
+        dir,
+        config,
+    }
+}
+
+fn sets(items: &[&str]) -> Vec<String> {
+    items.iter().map(|s| s.to_string()).collect()
+}
+
+/// `(x, v_x, rho, u, P)` of every particle in the last snapshot, sorted by `x`.
+fn last_snapshot(dir: &Path) -> Vec<[f64; 5]> {
+    let mut names: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.to_string_lossy().contains("snapshot_"))
+        .collect();
+    names.sort();
+    let text = std::fs::read_to_string(names.last().unwrap()).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (x, v, rho, u, p) = (
+        column("x"),
+        column("vx"),
+        column("rho"),
+        column("u"),
+        column("p"),
+    );
+    let mut rows: Vec<[f64; 5]> = lines
+        .map(|line| {
+            let f: Vec<f64> = line.split(',').map(|s| s.parse().unwrap()).collect();
+            [f[x], f[v], f[rho], f[u], f[p]]
+        })
+        .collect();
+    rows.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    rows
+}
+
+/// Where the density falls through `level` last, going right (linear
+/// interpolation between the two particles around the crossing).
+fn front(rows: &[[f64; 5]], level: f64) -> f64 {
+    let k = rows
+        .windows(2)
+        .rposition(|w| w[0][2] >= level && w[1][2] < level && w[0][0] > 0.0)
+        .expect("no density front");
+    let (a, b) = (rows[k], rows[k + 1]);
+    a[0] + (a[2] - level) / (a[2] - b[2]) * (b[0] - a[0])
+}
+
+/// The blast wave's shock in run `r`: its position error relative to the
+/// exact one, printed; for `gsph` also required within 1%, with the velocity
+/// between the contact and the shock within 1% of the exact post-shock
+/// velocity. Measured when written (2026-12-15, resolution 800): gsph
+/// 0.28236 (+0.05%), sph 0.28308 (+0.31%), exact 0.28221; gsph's largest
+/// post-shock velocity deviation 0.07%.
+fn check_blast_shock(scheme: &str, r: &Run) {
+    let tube = sph_sim::shock_tube(&r.config);
+    let exact = tube.exact().unwrap();
+    let t = r.config.time.t_end;
+    let shock_exact = exact.extreme_speeds().1 * t;
+    let (_, rho_post) = exact.star_densities();
+    // The main interface's waves only (the mirrored one is beyond |x| = 0.5).
+    let rows: Vec<[f64; 5]> = last_snapshot(&r.dir)
+        .into_iter()
+        .filter(|row| row[0].abs() <= 0.5)
+        .collect();
+    // The shock: where rho falls through the mean of its two sides.
+    let shock = front(&rows, 0.5 * (rho_post + tube.right.rho));
+    let error = (shock - shock_exact) / shock_exact;
+    println!(
+        "{scheme}: shock at {shock:.5} against {shock_exact:.5} ({:+.3}%)",
+        100.0 * error
+    );
+    if scheme == "gsph" {
+        assert!(
+            error.abs() < 0.01,
+            "gsph shock at {shock} against {shock_exact}"
+        );
+        // Behind the shock: from 10% past the contact to 2% short of the shock.
+        let contact = exact.u_star * t;
+        let (lo, hi) = (contact + 0.1 * (shock_exact - contact), shock_exact * 0.98);
+        let worst = rows
+            .iter()
+            .filter(|row| row[0] > lo && row[0] < hi)
+            .map(|row| (row[1] - exact.u_star).abs() / exact.u_star)
+            .fold(0.0, f64::max);
+        println!(
+            "gsph: largest post-shock velocity deviation {:.3}%",
+            100.0 * worst
+        );
+        assert!(worst < 0.01, "post-shock velocity deviates by {worst}");
+    } else {
+        // Measured, not required; a gross error would still be a failure.
+        assert!(error.abs() < 0.05, "{scheme} shock error {error}");
+    }
+}
+
+/// Godunov SPH's L1 errors against `sph`'s (both with the presets'
+/// settings) at resolutions 200, 400 and 800, and at 800 the blast's shock
+/// ([`check_blast_shock`]). On the blast wave every L1 error is lower. On Sod, velocity and pressure are lower; the density is lower with
+/// the Wendland C4 kernel but not with the presets' quintic spline, for
+/// which `sph` is unusually accurate (see docs/theory/gsph.md: GSPH smears
+/// the contact and the rarefaction's tail more).
+#[test]
+fn gsph_l1_errors_are_below_sph_on_sod_and_blast() {
+    let cases: &[(&str, &str, [bool; 3])] = &[
+        ("blast", "quintic-spline", [true; 3]),
+        ("sod", "quintic-spline", [false, true, true]),
+        ("sod", "wendland-c4", [true; 3]),
+    ];
+    for &(problem, kernel, compared) in cases {
+        for resolution in [200, 400, 800] {
+            let l1 = |scheme: &str| {
+                let r = run(
+                    problem,
+                    &sets(&[
+                        &format!("scheme.kind=\"{scheme}\""),
+                        &format!("scheme.kernel=\"{kernel}\""),
+                        &format!("problem.resolution={resolution}"),
+                    ]),
+                );
+                if problem == "blast" && resolution == 800 {
+                    check_blast_shock(scheme, &r);
+                }
+                r.l1
+            };
+            let (g, s) = (l1("gsph"), l1("sph"));
+            println!(
+                "{problem} {kernel} {resolution}: gsph {:.4e} {:.4e} {:.4e}, sph {:.4e} {:.4e} {:.4e}",
+                g.rho, g.v, g.p, s.rho, s.v, s.p
+            );
+            for (k, (name, a, b)) in [("rho", g.rho, s.rho), ("v", g.v, s.v), ("P", g.p, s.p)]
+                .into_iter()
+                .enumerate()
+            {
+                if compared[k] {
+                    assert!(
+                        a < b,
+                        "{problem} {kernel} {resolution}: L1({name}) gsph {a:.4e} >= sph {b:.4e}"
+                    );
+                } else {
+                    // Measured: 6-9% above sph. Guard against it growing.
+                    assert!(
+                        a < 1.15 * b,
+                        "{problem} {kernel} {resolution}: L1({name}) gsph {a:.4e} vs sph {b:.4e}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// Toro's (2009, table 4.1) five tests through `problem.left/right` and
+/// `time.t_end`, at the preset's resolution. Each run must finish (a
+/// negative energy or pressure stops a run with an error) with positive
+/// pressure and energy everywhere, and stay below its L1(rho) threshold:
+/// measured when written plus 15%.
+#[test]
+fn toro_tests_run_with_gsph_and_keep_pressure_and_energy_positive() {
+    let tests: &[([f64; 3], [f64; 3], f64, f64)] = &[
+        ([1.0, 0.75, 1.0], [0.125, 0.0, 0.1], 0.2, 4.0223e-3),
+        ([1.0, -2.0, 0.4], [1.0, 2.0, 0.4], 0.15, 5.0803e-3),
+        ([1.0, 0.0, 1000.0], [1.0, 0.0, 0.01], 0.012, 4.6815e-2),
+        ([1.0, 0.0, 0.01], [1.0, 0.0, 100.0], 0.035, 4.6872e-2),
+        (
+            [5.99924, 19.5975, 460.894],
+            [5.99242, -6.19633, 46.0950],
+            0.035,
+            1.0556e-1,
+        ),
+    ];
+    for (k, &(l, r, t_end, measured)) in tests.iter().enumerate() {
+        let state = |s: [f64; 3]| format!("{{ rho = {}, v = {}, p = {} }}", s[0], s[1], s[2]);
+        let run = run(
+            "sod",
+            &[
+                "scheme.kind=\"gsph\"".to_owned(),
+                format!("problem.left={}", state(l)),
+                format!("problem.right={}", state(r)),
+                format!("time.t_end={t_end}"),
+            ],
+        );
+        let rows = last_snapshot(&run.dir);
+        let min_u = rows.iter().map(|row| row[3]).fold(f64::INFINITY, f64::min);
+        let min_p = rows.iter().map(|row| row[4]).fold(f64::INFINITY, f64::min);
+        println!(
+            "Toro test {}: L1(rho) {:.4e}, min u {min_u:.3e}, min P {min_p:.3e}",
+            k + 1,
+            run.l1.rho
+        );
+        assert!(
+            min_u > 0.0 && min_p > 0.0,
+            "test {}: u {min_u}, P {min_p}",
+            k + 1
+        );
+        assert!(
+            run.l1.rho < 1.15 * measured,
+            "test {}: L1(rho) {:.4e}",
+            k + 1,
+            run.l1.rho
+        );
+    }
+}
+
+/// 2D and 3D tubes of Godunov SPH against its 1D tube at the same
+/// resolution (cubic spline, for a quicker test): no worse than 1.25 times
+/// the 1D L1 of rho, v and P. Measured when written: L1(rho) 1D/2D at 50
+/// 2.83e-2 / 1.74e-2, 1D/3D at 30 3.20e-2 / 2.61e-2.
+#[test]
+fn gsph_tubes_in_2d_and_3d_match_the_1d_profile() {
+    for (dimension, resolution) in [(2, 50), (3, 30)] {
+        let base = [
+            "scheme.kind=\"gsph\"".to_owned(),
+            "scheme.kernel=\"cubic-spline\"".to_owned(),
+            format!("problem.resolution={resolution}"),
+        ];
+        let one = run("sod", &base).l1;
+        let mut multi = base.to_vec();
+        multi.push(format!("problem.dimension={dimension}"));
+        let many = run("sod", &multi).l1;
+        println!(
+            "{dimension}D at {resolution}: rho {:.4e} (1D {:.4e})",
+            many.rho, one.rho
+        );
+        for (name, a, b) in [
+            ("rho", one.rho, many.rho),
+            ("v", one.v, many.v),
+            ("P", one.p, many.p),
+        ] {
+            assert!(
+                b <= 1.25 * a,
+                "{dimension}D at {resolution}: L1({name}) {b:.4e} vs 1D {a:.4e}"
+            );
+        }
+    }
+}
