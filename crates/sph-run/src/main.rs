@@ -54,6 +54,26 @@ enum Command {
         /// No progress bar, only the summary.
         #[arg(long)]
         quiet: bool,
+        /// Also plot the last snapshot (DIR/plot_NNNN.png, as `sph-run plot`).
+        #[arg(long)]
+        plot: bool,
+    },
+    /// Plot a run's snapshot to PNG: the profiles of rho, v, P and u along x,
+    /// with the exact solution where the problem has one. Several run
+    /// directories are overlaid, one colour each (at most four).
+    Plot {
+        /// Run output directories (the first one's problem gives the exact solution).
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// The snapshot index (default: the last).
+        #[arg(long)]
+        snapshot: Option<usize>,
+        /// Legend labels, one per directory (default: each scheme's name).
+        #[arg(long = "label")]
+        labels: Vec<String>,
+        /// The PNG to write (default: FIRST_DIR/plot_NNNN.png).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -109,8 +129,59 @@ fn execute(command: Command) -> Result<(), Failure> {
             set,
             threads,
             quiet,
-        } => run(&problem, out, &set, threads, quiet),
+            plot: with_plot,
+        } => {
+            let dir = run(&problem, out, &set, threads, quiet)?;
+            if with_plot {
+                plot(&[dir], None, &[], None)?;
+            }
+            Ok(())
+        }
+        Command::Plot {
+            dirs,
+            snapshot,
+            labels,
+            out,
+        } => plot(&dirs, snapshot, &labels, out),
     }
+}
+
+/// Plots snapshot `snapshot` of each run in `dirs` into one PNG.
+fn plot(
+    dirs: &[PathBuf],
+    snapshot: Option<usize>,
+    labels: &[String],
+    out: Option<PathBuf>,
+) -> Result<(), Failure> {
+    let bad = |e: sph_plot::PlotError| Failure {
+        status: match e {
+            sph_plot::PlotError::Draw(_) => 1,
+            _ => 2,
+        },
+        message: e.to_string(),
+    };
+    if dirs.len() > 4 || (!labels.is_empty() && labels.len() != dirs.len()) {
+        return Err(Failure {
+            status: 2,
+            message: format!(
+                "plot: give at most 4 directories ({} given) and either no --label or one per directory ({} given)",
+                dirs.len(),
+                labels.len()
+            ),
+        });
+    }
+    let mut runs = Vec::new();
+    for (k, dir) in dirs.iter().enumerate() {
+        let mut run = sph_plot::RunSnapshot::load(dir, snapshot, "").map_err(bad)?;
+        run.label = labels.get(k).cloned().unwrap_or_else(|| {
+            format!("{} ({})", run.config.scheme.kind, run.config.scheme.kernel)
+        });
+        runs.push(run);
+    }
+    let out = out.unwrap_or_else(|| dirs[0].join(format!("plot_{:04}.png", runs[0].index)));
+    sph_plot::plot_profiles(&runs, &out).map_err(bad)?;
+    println!("plot: wrote {}", out.display());
+    Ok(())
 }
 
 fn unknown_problem(name: &str) -> Failure {
@@ -159,7 +230,7 @@ fn run(
     set: &[String],
     threads: Option<usize>,
     quiet: bool,
-) -> Result<(), Failure> {
+) -> Result<PathBuf, Failure> {
     let (config, name) = load(problem, set)?;
     if let Some(n) = threads {
         if n == 0 {
@@ -213,7 +284,7 @@ fn run(
                 println!("  {:<10} {:>12.4e}", "velocity", l1.v);
                 println!("  {:<10} {:>12.4e}", "pressure", l1.p);
             }
-            Ok(())
+            Ok(summary.out_dir)
         }
         Err(e) => Err(Failure {
             status: if e.is_bad_input() { 2 } else { 1 },

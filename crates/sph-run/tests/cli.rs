@@ -78,6 +78,48 @@ fn a_run_with_threads_and_overrides_finishes() {
     assert!(text(&out.stdout).contains("scheme gradh-sph"));
 }
 
+#[test]
+fn plot_draws_the_last_snapshot_and_rejects_a_missing_one() {
+    let dir = temp("plot");
+    let out = sph_run(&[
+        "run",
+        "sod",
+        "--set",
+        "problem.resolution=50",
+        "--quiet",
+        "--plot",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let png = std::fs::read(dir.join("plot_0004.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "a PNG file");
+    assert!(png.len() > 20_000, "a drawn figure, not a blank one");
+    let overlay = dir.join("both.png");
+    let out = sph_run(&[
+        "plot",
+        dir.to_str().unwrap(),
+        dir.to_str().unwrap(),
+        "--snapshot",
+        "2",
+        "--label",
+        "a",
+        "--label",
+        "b",
+        "--out",
+        overlay.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(overlay.exists());
+    let out = sph_run(&["plot", dir.to_str().unwrap(), "--snapshot", "9"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("no snapshot 9; valid are 0 to 4"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
 /// Bad input: status 2, a message naming the problem, no panic.
 fn assert_bad_input(args: &[&str], expected: &str) {
     let out = sph_run(args);

@@ -1,0 +1,336 @@
+//! PNG plots of snapshots, drawn with plotters' bitmap backend: the
+//! profiles of `rho`, `v_x`, `P` and `u` along `x`, one colour per run, with
+//! the exact solution overlaid where the problem has one (shock tubes, in
+//! any dimension).
+//!
+//! The text uses DejaVu Sans, embedded in the crate (`fonts/`, with its
+//! licence), so plotting needs no system font library.
+
+use plotters::prelude::*;
+use plotters::style::{FontStyle, register_font};
+use sph_io::{Config, ProblemKind, parse_config};
+use sph_setups::ShockTube;
+use std::path::{Path, PathBuf};
+
+static FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+const FAMILY: &str = "sans-serif";
+
+/// Why a plot could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A file is not what a run writes.
+    #[error("{path}: {message}")]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// The directory has no snapshots.
+    #[error("{0}: no snapshot_NNNN.csv here (is it a run's output directory?)")]
+    NoSnapshot(PathBuf),
+    /// The snapshot asked for does not exist.
+    #[error("{dir}: there is no snapshot {index}; valid are 0 to {last}")]
+    MissingSnapshot {
+        /// The run directory.
+        dir: PathBuf,
+        /// The index asked for.
+        index: usize,
+        /// The last index there is.
+        last: usize,
+    },
+    /// plotters failed.
+    #[error("drawing failed: {0}")]
+    Draw(String),
+}
+
+fn draw_error(e: impl std::fmt::Display) -> PlotError {
+    PlotError::Draw(e.to_string())
+}
+
+/// A CSV snapshot read back: its column names and rows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CsvSnapshot {
+    /// The header.
+    pub columns: Vec<String>,
+    /// One row per particle, in the header's order.
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl CsvSnapshot {
+    /// Reads a snapshot written by [`sph_io::write_csv_snapshot`].
+    pub fn read(path: &Path) -> Result<Self, PlotError> {
+        let text = std::fs::read_to_string(path).map_err(|source| PlotError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        let format = |message: String| PlotError::Format {
+            path: path.to_owned(),
+            message,
+        };
+        let mut lines = text.lines();
+        let columns: Vec<String> = lines
+            .next()
+            .ok_or_else(|| format("empty file".into()))?
+            .split(',')
+            .map(str::to_owned)
+            .collect();
+        let mut rows = Vec::new();
+        for (k, line) in lines.enumerate() {
+            let row = line
+                .split(',')
+                .map(|v| v.parse::<f64>())
+                .collect::<Result<Vec<f64>, _>>()
+                .map_err(|e| format(format!("line {}: {e}", k + 2)))?;
+            if row.len() != columns.len() {
+                return Err(format(format!(
+                    "line {}: {} values for {} columns",
+                    k + 2,
+                    row.len(),
+                    columns.len()
+                )));
+            }
+            rows.push(row);
+        }
+        Ok(Self { columns, rows })
+    }
+
+    /// The values of column `name`, if there is one.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let k = self.columns.iter().position(|c| c == name)?;
+        Some(self.rows.iter().map(|r| r[k]).collect())
+    }
+}
+
+/// One run's snapshot, ready to plot.
+#[derive(Clone, Debug)]
+pub struct RunSnapshot {
+    /// The legend entry.
+    pub label: String,
+    /// The run's resolved configuration (`config.toml`).
+    pub config: Config,
+    /// The snapshot.
+    pub snapshot: CsvSnapshot,
+    /// Its index (`snapshot_NNNN.csv`).
+    pub index: usize,
+    /// Its simulation time: `min(k every, t_end)`, the last at `t_end`.
+    pub time: f64,
+}
+
+impl RunSnapshot {
+    /// Loads snapshot `index` (default: the last) of the run in `dir`.
+    pub fn load(dir: &Path, index: Option<usize>, label: &str) -> Result<Self, PlotError> {
+        let config_path = dir.join("config.toml");
+        let text = std::fs::read_to_string(&config_path).map_err(|source| PlotError::Io {
+            path: config_path.clone(),
+            source,
+        })?;
+        let config = parse_config(&text).map_err(|e| PlotError::Format {
+            path: config_path,
+            message: e.to_string(),
+        })?;
+        let entries = std::fs::read_dir(dir).map_err(|source| PlotError::Io {
+            path: dir.to_owned(),
+            source,
+        })?;
+        let mut indices: Vec<usize> = entries
+            .filter_map(|e| e.ok())
+            .filter_map(|e| {
+                let name = e.file_name().into_string().ok()?;
+                name.strip_prefix("snapshot_")?
+                    .strip_suffix(".csv")?
+                    .parse()
+                    .ok()
+            })
+            .collect();
+        indices.sort_unstable();
+        let last = *indices
+            .last()
+            .ok_or_else(|| PlotError::NoSnapshot(dir.to_owned()))?;
+        let index = index.unwrap_or(last);
+        if !indices.contains(&index) {
+            return Err(PlotError::MissingSnapshot {
+                dir: dir.to_owned(),
+                index,
+                last,
+            });
+        }
+        let snapshot = CsvSnapshot::read(&dir.join(format!("snapshot_{index:04}.csv")))?;
+        let t_end = config.time.t_end;
+        let time = match config.output.every {
+            Some(every) if index < last => (index as f64 * every).min(t_end),
+            _ if index == 0 && last > 0 => 0.0,
+            _ => t_end,
+        };
+        Ok(Self {
+            label: label.to_owned(),
+            config,
+            snapshot,
+            index,
+            time,
+        })
+    }
+}
+
+/// The quantities plotted, with their column and axis label.
+const PANELS: [(&str, &str); 4] = [
+    ("rho", "density"),
+    ("vx", "velocity v_x"),
+    ("p", "pressure"),
+    ("u", "internal energy"),
+];
+
+const COLOURS: [RGBColor; 4] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+];
+
+/// The exact profile of one quantity at `n` points of `[x0, x1]`, if the
+/// problem has an exact solution.
+fn exact_profile(run: &RunSnapshot, column: &str, x0: f64, x1: f64) -> Option<Vec<(f64, f64)>> {
+    if run.config.problem.kind != ProblemKind::ShockTube || run.time <= 0.0 {
+        return None;
+    }
+    let tube = sph_sim::shock_tube(&run.config);
+    let solution = tube.exact().ok()?;
+    let gamma = run.config.eos.gamma;
+    let n = 2000;
+    Some(
+        (0..=n)
+            .map(|k| {
+                let x = x0 + (x1 - x0) * k as f64 / n as f64;
+                let s = ShockTube::exact_at(&solution, x, run.time);
+                let value = match column {
+                    "rho" => s.rho,
+                    "vx" => s.u,
+                    "p" => s.p,
+                    _ => s.p / ((gamma - 1.0) * s.rho),
+                };
+                (x, value)
+            })
+            .collect(),
+    )
+}
+
+/// Plots the profiles of `runs` (overlaid, one colour each, at most four)
+/// against `x` into the PNG `out`: four panels, `rho`, `v_x`, `P` and `u`,
+/// with the first run's exact solution as a black line. For shock tubes the
+/// plot shows `|x| <= 0.5`, the region of the main interface's waves.
+/// Written under a temporary name and renamed into place.
+pub fn plot_profiles(runs: &[RunSnapshot], out: &Path) -> Result<(), PlotError> {
+    let first = runs
+        .first()
+        .ok_or_else(|| PlotError::Draw("no runs".into()))?;
+    // Registering twice is harmless; the font is the same.
+    register_font(FAMILY, FontStyle::Normal, FONT).map_err(|_| draw_error("bad font"))?;
+    let xs: Vec<Vec<f64>> = runs
+        .iter()
+        .map(|r| r.snapshot.column("x").unwrap_or_default())
+        .collect();
+    let (x0, x1) = if first.config.problem.kind == ProblemKind::ShockTube {
+        (-0.5, 0.5)
+    } else {
+        let all = xs.iter().flatten();
+        let lo = all.clone().copied().fold(f64::INFINITY, f64::min);
+        (lo, all.copied().fold(f64::NEG_INFINITY, f64::max))
+    };
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "plot.png".into());
+    let temporary = out.with_file_name(format!(".{name}.tmp.png"));
+    {
+        let root = BitMapBackend::new(&temporary, (1400, 1000)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_error)?;
+        let problem = &first.config.problem;
+        let title = match problem.kind {
+            ProblemKind::ShockTube => format!(
+                "shock tube (rho, v, P) = ({}, {}, {}) | ({}, {}, {}), {}D, t = {}",
+                problem.left.rho,
+                problem.left.v,
+                problem.left.p,
+                problem.right.rho,
+                problem.right.v,
+                problem.right.p,
+                problem.dimension,
+                first.time
+            ),
+        };
+        let root = root.titled(&title, (FAMILY, 30)).map_err(draw_error)?;
+        for (area, (column, label)) in root.split_evenly((2, 2)).iter().zip(PANELS) {
+            let series: Vec<Vec<(f64, f64)>> = runs
+                .iter()
+                .zip(&xs)
+                .map(|(run, x)| {
+                    let values = run.snapshot.column(column).unwrap_or_default();
+                    x.iter()
+                        .zip(values)
+                        .map(|(&x, v)| (x, v))
+                        .filter(|&(x, _)| x >= x0 && x <= x1)
+                        .collect()
+                })
+                .collect();
+            let exact = exact_profile(first, column, x0, x1);
+            let values = series.iter().flatten().chain(exact.iter().flatten());
+            let lo = values.clone().map(|p| p.1).fold(f64::INFINITY, f64::min);
+            let hi = values.map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+            let pad = 0.05 * (hi - lo).max(1e-12 * hi.abs().max(1.0));
+            let mut chart = ChartBuilder::on(area)
+                .margin(15)
+                .x_label_area_size(40)
+                .y_label_area_size(70)
+                .build_cartesian_2d(x0..x1, (lo - pad)..(hi + pad))
+                .map_err(draw_error)?;
+            chart
+                .configure_mesh()
+                .x_desc("x")
+                .y_desc(label)
+                .label_style((FAMILY, 16))
+                .axis_desc_style((FAMILY, 18))
+                .draw()
+                .map_err(draw_error)?;
+            if let Some(exact) = exact {
+                chart
+                    .draw_series(LineSeries::new(exact, BLACK.stroke_width(2)))
+                    .map_err(draw_error)?
+                    .label("exact")
+                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+            }
+            for (k, (run, points)) in runs.iter().zip(series).enumerate() {
+                let colour = COLOURS[k % COLOURS.len()];
+                chart
+                    .draw_series(
+                        points
+                            .into_iter()
+                            .map(move |p| Circle::new(p, 2, colour.filled())),
+                    )
+                    .map_err(draw_error)?
+                    .label(run.label.as_str())
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 4, colour.filled()));
+            }
+            chart
+                .configure_series_labels()
+                .label_font((FAMILY, 16))
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(draw_error)?;
+        }
+        root.present().map_err(draw_error)?;
+    }
+    std::fs::rename(&temporary, out).map_err(|source| PlotError::Io {
+        path: out.to_owned(),
+        source,
+    })
+}
