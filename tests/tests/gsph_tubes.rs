@@ -1,7 +1,8 @@
 //! Godunov SPH end to end, as `sph-run run ... --set scheme.kind="gsph"`
 //! runs it: the blast wave's shock and the flat velocity behind it, L1
 //! errors against `sph` on Sod and the blast at resolutions 200, 400 and
-//! 800, Toro's five tests, and 2D and 3D tubes against the 1D profile.
+//! 800, and Toro's five tests. (Its 2D and 3D tubes against the 1D profile
+//! are tested with sph's in `shock_tubes.rs`.)
 
 use sph_io::{Config, apply_override, parse_config, presets};
 use sph_setups::L1Errors;
@@ -231,38 +232,5 @@ fn toro_tests_run_with_gsph_and_keep_pressure_and_energy_positive() {
             k + 1,
             run.l1.rho
         );
-    }
-}
-
-/// 2D and 3D tubes of Godunov SPH against its 1D tube at the same
-/// resolution (cubic spline, for a quicker test): no worse than 1.25 times
-/// the 1D L1 of rho, v and P. Measured when written: L1(rho) 1D/2D at 50
-/// 2.83e-2 / 1.74e-2, 1D/3D at 30 3.20e-2 / 2.61e-2.
-#[test]
-fn gsph_tubes_in_2d_and_3d_match_the_1d_profile() {
-    for (dimension, resolution) in [(2, 50), (3, 30)] {
-        let base = [
-            "scheme.kind=\"gsph\"".to_owned(),
-            "scheme.kernel=\"cubic-spline\"".to_owned(),
-            format!("problem.resolution={resolution}"),
-        ];
-        let one = run("sod", &base).l1;
-        let mut multi = base.to_vec();
-        multi.push(format!("problem.dimension={dimension}"));
-        let many = run("sod", &multi).l1;
-        println!(
-            "{dimension}D at {resolution}: rho {:.4e} (1D {:.4e})",
-            many.rho, one.rho
-        );
-        for (name, a, b) in [
-            ("rho", one.rho, many.rho),
-            ("v", one.v, many.v),
-            ("P", one.p, many.p),
-        ] {
-            assert!(
-                b <= 1.25 * a,
-                "{dimension}D at {resolution}: L1({name}) {b:.4e} vs 1D {a:.4e}"
-            );
-        }
     }
 }

@@ -141,33 +141,39 @@ fn blast_and_the_anti_symmetric_scheme_run() {
 
 #[test]
 fn tubes_in_2d_and_3d_are_as_accurate_as_1d_at_the_same_resolution() {
-    // With the cubic spline (fewer neighbours in 3D, so a quicker test).
-    // Measured when written: 1D/2D at 50: rho L1 2.37e-2 / 1.85e-2; 1D/3D at
-    // 30: 3.43e-2 / 3.13e-2. A multi-D tube must not be worse than 1.25 times
-    // the 1D one.
-    for (dimension, resolution) in [(2, 50), (3, 30)] {
-        let kernel = "scheme.kernel=cubic-spline";
-        let (one, _, _) = run(
-            "sod",
-            &[kernel, &format!("problem.resolution={resolution}")],
-        );
-        let (many, _, _) = run(
-            "sod",
-            &[
-                kernel,
-                &format!("problem.resolution={resolution}"),
-                &format!("problem.dimension={dimension}"),
-            ],
-        );
-        for (name, a, b) in [
-            ("rho", one.rho, many.rho),
-            ("v", one.v, many.v),
-            ("P", one.p, many.p),
-        ] {
-            assert!(
-                b <= 1.25 * a,
-                "{dimension}D at {resolution}: L1({name}) {b:.4e} vs 1D {a:.4e}"
+    // With the cubic spline (fewer neighbours in 3D, so a quicker test), for
+    // sph and for gsph. Measured when written, L1(rho): sph 1D/2D at 50
+    // 2.37e-2 / 1.63e-2, 1D/3D at 30 3.43e-2 / 2.36e-2; gsph 1D/2D at 50
+    // 2.83e-2 / 1.74e-2, 1D/3D at 30 3.20e-2 / 2.61e-2. A multi-D tube must
+    // not be worse than 1.25 times the 1D one.
+    for scheme in ["scheme.kind=sph", "scheme.kind=gsph"] {
+        for (dimension, resolution) in [(2, 50), (3, 30)] {
+            let kernel = "scheme.kernel=cubic-spline";
+            let resolution_set = format!("problem.resolution={resolution}");
+            let (one, _, _) = run("sod", &[scheme, kernel, &resolution_set]);
+            let (many, _, _) = run(
+                "sod",
+                &[
+                    scheme,
+                    kernel,
+                    &resolution_set,
+                    &format!("problem.dimension={dimension}"),
+                ],
             );
+            println!(
+                "{scheme} {dimension}D at {resolution}: rho {:.4e} (1D {:.4e})",
+                many.rho, one.rho
+            );
+            for (name, a, b) in [
+                ("rho", one.rho, many.rho),
+                ("v", one.v, many.v),
+                ("P", one.p, many.p),
+            ] {
+                assert!(
+                    b <= 1.25 * a,
+                    "{scheme} {dimension}D at {resolution}: L1({name}) {b:.4e} vs 1D {a:.4e}"
+                );
+            }
         }
     }
 }
