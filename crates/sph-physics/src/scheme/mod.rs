@@ -40,7 +40,8 @@ pub enum VolumeInterpolation {
     /// The lecture notes' simplest form, the kernel product taken as delta
     /// functions: `1/rho_i^2` with `h_i` and `1/rho_j^2` with `h_j`.
     Delta,
-    /// `1/rho` linear between the particles: `V_ij^2 = C^2 sigma^2 + D^2`.
+    /// `1/rho` linear between the particles: `V_ij^2 = C^2 s_h^2 + D^2`
+    /// (`s_h^2` the spread of the kernel product about the midpoint).
     Linear,
     /// `1/rho` a cubic (Hermite) polynomial matching the values and the SPH
     /// density gradients at both particles.
