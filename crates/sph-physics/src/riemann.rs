@@ -340,6 +340,25 @@ pub fn star_state(
     }
 }
 
+/// The linearised (primitive-variable) star pressure,
+/// `(p_L + p_R)/2 - (u_R - u_L)(rho_L + rho_R)(c_L + c_R)/8`, clipped at zero
+/// (Toro 2009, eq. 9.20); `c_L`, `c_R` the sound speeds.
+pub fn pvrs_pressure(left: PrimitiveState, right: PrimitiveState, c_l: f64, c_r: f64) -> f64 {
+    (0.5 * (left.p + right.p) - 0.125 * (right.u - left.u) * (left.rho + right.rho) * (c_l + c_r))
+        .max(0.0)
+}
+
+/// The factor `q_K` of the wave speed `u_K -/+ c_K q_K` on side `K` for a
+/// star pressure `p_star`: `sqrt(1 + (gamma+1)/(2 gamma) (p*/p_K - 1))` for a
+/// shock (`p* > p_K`) and 1 for a rarefaction (Toro 2009, eq. 9.44).
+pub fn shock_speed_factor(gamma: f64, p_star: f64, p_k: f64) -> f64 {
+    if p_star > p_k && p_k > 0.0 {
+        (1.0 + (gamma + 1.0) / (2.0 * gamma) * (p_star / p_k - 1.0)).sqrt()
+    } else {
+        1.0
+    }
+}
+
 /// The HLLC star state (Toro 2009, section 10.4) with the pressure-based
 /// wave-speed estimates of Toro section 10.5.2 (eqs. 10.59-10.62), from the
 /// star-pressure guess `p_0` of the adaptive noniterative solver (Toro
@@ -361,8 +380,7 @@ pub fn hllc_star(gamma: f64, left: PrimitiveState, right: PrimitiveState) -> (f6
     let c_l = (gamma * left.p / left.rho).sqrt();
     let c_r = (gamma * right.p / right.rho).sqrt();
     let du = right.u - left.u;
-    let p_pvrs =
-        (0.5 * (left.p + right.p) - 0.125 * du * (left.rho + right.rho) * (c_l + c_r)).max(0.0);
+    let p_pvrs = pvrs_pressure(left, right, c_l, c_r);
     let (p_min, p_max) = (left.p.min(right.p), left.p.max(right.p));
     let p_0 = if p_max <= 2.0 * p_min && p_min <= p_pvrs && p_pvrs <= p_max || p_min <= 0.0 {
         p_pvrs
@@ -381,15 +399,8 @@ pub fn hllc_star(gamma: f64, left: PrimitiveState, right: PrimitiveState) -> (f6
         let (g_l, g_r) = (g_k(&left), g_k(&right));
         ((g_l * left.p + g_r * right.p - du) / (g_l + g_r)).max(0.0)
     };
-    let q = |p_k: f64| {
-        if p_0 > p_k && p_k > 0.0 {
-            (1.0 + (gamma + 1.0) / (2.0 * gamma) * (p_0 / p_k - 1.0)).sqrt()
-        } else {
-            1.0
-        }
-    };
-    let s_l = left.u - c_l * q(left.p);
-    let s_r = right.u + c_r * q(right.p);
+    let s_l = left.u - c_l * shock_speed_factor(gamma, p_0, left.p);
+    let s_r = right.u + c_r * shock_speed_factor(gamma, p_0, right.p);
     let q_l = left.rho * (s_l - left.u);
     let q_r = right.rho * (s_r - right.u);
     let denominator = q_l - q_r;

@@ -3,7 +3,9 @@
 use super::{
     PairGeometry, ParticleView, Reconstruction, Scheme, SchemeParameters, VolumeInterpolation,
 };
-use crate::riemann::{PrimitiveState, RiemannSolverKind, star_state};
+use crate::riemann::{
+    PrimitiveState, RiemannSolverKind, pvrs_pressure, shock_speed_factor, star_state,
+};
 use sph_core::Vector;
 
 /// Godunov SPH (Inutsuka 2002): per pair a Riemann problem along
@@ -257,18 +259,13 @@ impl<const D: usize> Scheme<D> for GodunovSph {
     #[inline]
     fn signal_speed(&self, i: &ParticleView<D>, j: &ParticleView<D>, g: &PairGeometry<D>) -> f64 {
         let e = g.dx / g.r;
-        let (u_l, u_r) = (j.velocity.dot(e), i.velocity.dot(e));
-        let p_star = (0.5 * (j.pressure + i.pressure)
-            - 0.125 * (u_r - u_l) * (j.density + i.density) * (j.sound_speed + i.sound_speed))
-            .max(0.0);
-        let wave = |c: f64, p: f64| {
-            if p_star > p && p > 0.0 {
-                c * (1.0 + (self.gamma + 1.0) / (2.0 * self.gamma) * (p_star / p - 1.0)).sqrt()
-            } else {
-                c
-            }
+        let left = PrimitiveState::new(j.density, j.velocity.dot(e), j.pressure);
+        let right = PrimitiveState::new(i.density, i.velocity.dot(e), i.pressure);
+        let p_star = pvrs_pressure(left, right, j.sound_speed, i.sound_speed);
+        let wave = |p: &ParticleView<D>| {
+            p.sound_speed * shock_speed_factor(self.gamma, p_star, p.pressure)
         };
-        wave(j.sound_speed, j.pressure).max(wave(i.sound_speed, i.pressure)) + g.dv.norm()
+        wave(j).max(wave(i)) + g.dv.norm()
     }
 
     /// Adds the `-dv_i/dt dt/2` part of the energy equation:
