@@ -4,17 +4,11 @@
 //! 800, and Toro's five tests. (Its 2D and 3D tubes against the 1D profile
 //! are tested with sph's in `shock_tubes.rs`.)
 
-use sph_io::{Config, apply_override, parse_config, presets};
+mod common;
+
+use sph_io::Config;
 use sph_setups::L1Errors;
 use std::path::{Path, PathBuf};
-
-fn config(problem: &str, sets: &[String]) -> Config {
-    let mut doc: toml::Table = presets::preset(problem).unwrap().toml.parse().unwrap();
-    for s in sets {
-        apply_override(&mut doc, s).unwrap();
-    }
-    parse_config(&toml::to_string(&doc).unwrap()).unwrap()
-}
 
 struct Run {
     l1: L1Errors,
@@ -23,12 +17,7 @@ struct Run {
 }
 
 fn run(problem: &str, sets: &[String]) -> Run {
-    let name =
-        format!("{problem}-{}", sets.join("-")).replace(['=', '.', '"', '{', '}', ',', ' '], "_");
-    let dir = std::env::temp_dir().join(format!("sph-gsph-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let config = config(problem, sets);
-    let summary = sph_sim::run(&config, &dir, &mut ()).unwrap();
+    let (config, dir, summary) = common::run(problem, sets);
     Run {
         l1: summary.l1.unwrap(),
         dir,
@@ -40,30 +29,14 @@ fn sets(items: &[&str]) -> Vec<String> {
     items.iter().map(|s| s.to_string()).collect()
 }
 
-/// `(x, v_x, rho, u, P)` of every particle in the last snapshot, sorted by `x`.
+/// `(x, v_x, rho, u, P)` of every particle in the last snapshot, sorted by
+/// `x` (read as `sph-run plot` reads it).
 fn last_snapshot(dir: &Path) -> Vec<[f64; 5]> {
-    let mut names: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.to_string_lossy().contains("snapshot_"))
-        .collect();
-    names.sort();
-    let text = std::fs::read_to_string(names.last().unwrap()).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let (x, v, rho, u, p) = (
-        column("x"),
-        column("vx"),
-        column("rho"),
-        column("u"),
-        column("p"),
-    );
-    let mut rows: Vec<[f64; 5]> = lines
-        .map(|line| {
-            let f: Vec<f64> = line.split(',').map(|s| s.parse().unwrap()).collect();
-            [f[x], f[v], f[rho], f[u], f[p]]
-        })
+    let snapshot = sph_plot::RunSnapshot::load(dir, None, "").unwrap().snapshot;
+    let column = |name: &str| snapshot.column(name).unwrap();
+    let columns = ["x", "vx", "rho", "u", "p"].map(column);
+    let mut rows: Vec<[f64; 5]> = (0..snapshot.rows.len())
+        .map(|k| columns.each_ref().map(|c| c[k]))
         .collect();
     rows.sort_by(|a, b| a[0].total_cmp(&b[0]));
     rows

@@ -3,28 +3,15 @@
 //! `gradh-sph`, the blast wave, the anti-symmetric scheme, and 2D and 3D
 //! tubes against the 1D accuracy.
 
-use sph_io::{Config, apply_override, parse_config, presets};
+mod common;
+
+use common::{config, out_dir};
+use sph_io::parse_config;
 use sph_setups::L1Errors;
 use std::path::PathBuf;
 
-fn config(problem: &str, sets: &[&str]) -> Config {
-    let mut doc: toml::Table = presets::preset(problem).unwrap().toml.parse().unwrap();
-    for s in sets {
-        apply_override(&mut doc, s).unwrap();
-    }
-    parse_config(&toml::to_string(&doc).unwrap()).unwrap()
-}
-
-fn out_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sph-tests-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
 fn run(problem: &str, sets: &[&str]) -> (L1Errors, PathBuf, sph_sim::RunSummary) {
-    let name = format!("{problem}-{}", sets.join("-").replace(['=', '.', '"'], "_"));
-    let dir = out_dir(&name);
-    let summary = sph_sim::run(&config(problem, sets), &dir, &mut ()).unwrap();
+    let (_, dir, summary) = common::run(problem, sets);
     (summary.l1.unwrap(), dir, summary)
 }
 
