@@ -121,7 +121,8 @@ pub struct RunSnapshot {
     pub snapshot: CsvSnapshot,
     /// Its index (`snapshot_NNNN.csv`).
     pub index: usize,
-    /// Its simulation time: `min(k every, t_end)`, the last at `t_end`.
+    /// Its simulation time: `min(k every, t_end)`; the last one's from the
+    /// last step in `diagnostics.csv` (`t_end`, or where a failed run stopped).
     pub time: f64,
 }
 
@@ -168,7 +169,9 @@ impl RunSnapshot {
         let time = match config.output.every {
             Some(every) if index < last => (index as f64 * every).min(t_end),
             _ if index == 0 && last > 0 => 0.0,
-            _ => t_end,
+            // The last snapshot is at the time of the last step: t_end, or
+            // where a failed run stopped.
+            _ => last_step_time(dir).unwrap_or(t_end),
         };
         Ok(Self {
             label: label.to_owned(),
@@ -178,6 +181,24 @@ impl RunSnapshot {
             time,
         })
     }
+}
+
+/// `t` with at most six decimals and no trailing zeros (below 1e-4 in
+/// scientific notation).
+fn short(t: f64) -> String {
+    let text = format!("{t:.6}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if t != 0.0 && t.abs() < 1e-4 {
+        format!("{t:.5e}")
+    } else {
+        text.to_owned()
+    }
+}
+
+/// The time of the last row of the run's `diagnostics.csv`, if it has one.
+fn last_step_time(dir: &Path) -> Option<f64> {
+    let diagnostics = CsvSnapshot::read(&dir.join("diagnostics.csv")).ok()?;
+    diagnostics.column("time")?.last().copied()
 }
 
 /// The quantities plotted, with their column and axis label.
@@ -263,7 +284,7 @@ pub fn plot_profiles(runs: &[RunSnapshot], out: &Path) -> Result<(), PlotError> 
                 problem.right.v,
                 problem.right.p,
                 problem.dimension,
-                first.time
+                short(first.time)
             ),
         };
         let root = root.titled(&title, (FAMILY, 30)).map_err(draw_error)?;
@@ -333,4 +354,18 @@ pub fn plot_profiles(runs: &[RunSnapshot], out: &Path) -> Result<(), PlotError> 
         path: out.to_owned(),
         source,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::short;
+
+    #[test]
+    fn times_are_printed_short() {
+        assert_eq!(short(0.2), "0.2");
+        assert_eq!(short(0.012), "0.012");
+        assert_eq!(short(0.0), "0");
+        assert_eq!(short(5.736644753619517e-2), "0.057366");
+        assert_eq!(short(3.0e-6), "3.00000e-6");
+    }
 }
