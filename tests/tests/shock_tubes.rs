@@ -83,6 +83,11 @@ fn a_run_leaves_the_files_of_the_output_contract() {
         assert_eq!(lines.count(), summary.particles);
     }
     assert!(!dir.join("snapshot_0005.csv").exists());
+    // And the same snapshots in HDF5 (their contents: tests/interop.rs).
+    for k in 0..5 {
+        let h5 = std::fs::read(dir.join(format!("snapshot_{k:04}.h5"))).unwrap();
+        assert_eq!(&h5[..8], b"\x89HDF\r\n\x1a\n", "an HDF5 signature");
+    }
     let diagnostics = std::fs::read_to_string(dir.join("diagnostics.csv")).unwrap();
     let rows: Vec<&str> = diagnostics.lines().collect();
     assert_eq!(rows[0], "step,time,dt,mass,px,py,pz,e_kin,e_int,e_tot");

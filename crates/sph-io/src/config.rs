@@ -336,8 +336,12 @@ impl Default for NeighbourConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Format {
+    /// `snapshot_NNNN.h5` (Gadget/SWIFT layout).
+    Hdf5,
     /// `snapshot_NNNN.csv`.
     Csv,
+    /// `snapshot_NNNN.vtu` (ParaView, meshio).
+    Vtu,
 }
 
 /// `[output]`.
@@ -356,7 +360,7 @@ pub struct OutputConfig {
 }
 
 fn default_formats() -> Vec<Format> {
-    vec![Format::Csv]
+    vec![Format::Hdf5, Format::Csv]
 }
 
 impl Default for OutputConfig {
@@ -604,7 +608,7 @@ impl Config {
             return Err(invalid(
                 "output.formats",
                 "[]",
-                "must name at least one format: \"csv\"",
+                "must name at least one format: \"hdf5\", \"csv\" or \"vtu\"",
             ));
         }
         Ok(())

@@ -13,4 +13,7 @@ pub use config::{
     RiemannSolverConfig, SchemeConfig, SmoothingLengthMode, StateConfig, TimeConfig,
     ViscosityConfig, ViscosityKind, apply_override, parse_config,
 };
-pub use output::{DiagnosticsRow, DiagnosticsWriter, write_atomically, write_csv_snapshot};
+pub use output::{
+    DiagnosticsRow, DiagnosticsWriter, SnapshotInfo, flatten_parameters, write_atomically,
+    write_csv_snapshot, write_hdf5_snapshot, write_vtu_snapshot,
+};

@@ -5,7 +5,8 @@ use crate::simulation::{Integrator, SimError, Simulation, SimulationParameters};
 use sph_core::{IdealGas, unit_ball_volume};
 use sph_io::{
     CflLengthConfig, Config, DiagnosticsRow, DiagnosticsWriter, Format, ProblemKind,
-    SmoothingLengthMode, ViscosityKind, write_atomically, write_csv_snapshot,
+    SmoothingLengthMode, SnapshotInfo, ViscosityKind, flatten_parameters, write_atomically,
+    write_csv_snapshot, write_hdf5_snapshot, write_vtu_snapshot,
 };
 use sph_kernels::{Kernel, KernelVisitor};
 use sph_physics::riemann::PrimitiveState;
@@ -281,17 +282,32 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
     let t_end = config.time.t_end;
     let every = config.output.every;
     let mut snapshot_index = 0usize;
+    let parameters = flatten_parameters(&resolved.parse().expect("the resolved TOML parses"));
     let write_snapshot = |sim: &Simulation<D, K, S>, index: usize, observer: &mut dyn Observer| {
         let mut last = None;
         for format in &config.output.formats {
-            match format {
-                Format::Csv => {
-                    let path = out_dir.join(format!("snapshot_{index:04}.csv"));
-                    write_csv_snapshot(&path, &sim.particles).map_err(io_error(&path))?;
-                    observer.snapshot(&path, sim.time);
-                    last = Some(path);
+            let extension = match format {
+                Format::Hdf5 => "h5",
+                Format::Csv => "csv",
+                Format::Vtu => "vtu",
+            };
+            let path = out_dir.join(format!("snapshot_{index:04}.{extension}"));
+            let written = match format {
+                Format::Hdf5 => {
+                    let size = sim.domain.size();
+                    let info = SnapshotInfo {
+                        time: sim.time,
+                        box_size: core::array::from_fn(|a| if a < D { size[a] } else { 0.0 }),
+                        parameters: parameters.clone(),
+                    };
+                    write_hdf5_snapshot(&path, &sim.particles, &info)
                 }
-            }
+                Format::Csv => write_csv_snapshot(&path, &sim.particles),
+                Format::Vtu => write_vtu_snapshot(&path, &sim.particles, sim.time),
+            };
+            written.map_err(io_error(&path))?;
+            observer.snapshot(&path, sim.time);
+            last = Some(path);
         }
         Ok::<_, RunError>(last.expect("at least one format"))
     };
