@@ -357,6 +357,32 @@ pub struct OutputConfig {
     /// Snapshot formats.
     #[serde(default = "default_formats")]
     pub formats: Vec<Format>,
+    /// How often to write a checkpoint (besides the one at the end).
+    #[serde(default)]
+    pub checkpoint_every: CheckpointEvery,
+}
+
+/// `output.checkpoint_every`: `{ steps = N }` or `{ minutes = M }` (wall
+/// clock); exactly one of the two.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckpointEvery {
+    /// Every `N` steps.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps: Option<u64>,
+    /// Every `M` minutes of wall-clock time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub minutes: Option<f64>,
+}
+
+impl Default for CheckpointEvery {
+    /// Every 10 minutes of wall-clock time.
+    fn default() -> Self {
+        Self {
+            steps: None,
+            minutes: Some(10.0),
+        }
+    }
 }
 
 fn default_formats() -> Vec<Format> {
@@ -369,6 +395,7 @@ impl Default for OutputConfig {
             dir: None,
             every: None,
             formats: default_formats(),
+            checkpoint_every: CheckpointEvery::default(),
         }
     }
 }
@@ -603,6 +630,25 @@ impl Config {
         }
         if let Some(every) = self.output.every {
             finite_positive("output.every", every)?;
+        }
+        let every = self.output.checkpoint_every;
+        match (every.steps, every.minutes) {
+            (Some(0), _) => {
+                return Err(invalid(
+                    "output.checkpoint_every.steps",
+                    "0",
+                    "must be a whole number of steps >= 1",
+                ));
+            }
+            (Some(_), None) => {}
+            (None, Some(m)) => finite_positive("output.checkpoint_every.minutes", m)?,
+            _ => {
+                return Err(invalid(
+                    "output.checkpoint_every",
+                    format!("{every:?}"),
+                    "must give exactly one of steps = N or minutes = M, e.g. { steps = 500 }",
+                ));
+            }
         }
         if self.output.formats.is_empty() {
             return Err(invalid(

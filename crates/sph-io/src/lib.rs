@@ -8,10 +8,10 @@ mod output;
 pub mod presets;
 
 pub use config::{
-    CflLengthConfig, Config, ConfigError, EosConfig, Format, Integrator, InterpolationConfig,
-    NeighbourConfig, OutputConfig, ProblemConfig, ProblemKind, ReconstructionConfig,
-    RiemannSolverConfig, SchemeConfig, SmoothingLengthMode, StateConfig, TimeConfig,
-    ViscosityConfig, ViscosityKind, apply_override, parse_config,
+    CflLengthConfig, CheckpointEvery, Config, ConfigError, EosConfig, Format, Integrator,
+    InterpolationConfig, NeighbourConfig, OutputConfig, ProblemConfig, ProblemKind,
+    ReconstructionConfig, RiemannSolverConfig, SchemeConfig, SmoothingLengthMode, StateConfig,
+    TimeConfig, ViscosityConfig, ViscosityKind, apply_override, parse_config,
 };
 pub use output::{
     DiagnosticsRow, DiagnosticsWriter, SnapshotInfo, flatten_parameters, write_atomically,

@@ -346,6 +346,20 @@ impl DiagnosticsWriter {
         }
     }
 
+    /// A writer that continues `text`, the rows a run had written (from a
+    /// checkpoint).
+    pub fn resume(path: &Path, text: String) -> Self {
+        Self {
+            path: path.to_owned(),
+            text,
+        }
+    }
+
+    /// The header and every row so far.
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
     /// Appends a row.
     pub fn push(&mut self, r: &DiagnosticsRow) {
         use std::fmt::Write as _;

@@ -37,10 +37,15 @@ enum Command {
         /// A name from `sph-run list`.
         problem: String,
     },
-    /// Run a built-in problem or a configuration file.
+    /// Run a built-in problem or a configuration file, or continue a run
+    /// from its newest checkpoint with --restart DIR.
     Run {
-        /// A name from `sph-run list`, or a path to a .toml file.
-        problem: String,
+        /// A name from `sph-run list`, or a path to a .toml file (not with --restart).
+        #[arg(required_unless_present = "restart", conflicts_with = "restart")]
+        problem: Option<String>,
+        /// Continue the run in DIR from its newest checkpoint (with DIR/config.toml).
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["out", "set"])]
+        restart: Option<PathBuf>,
         /// Output directory (default: output.dir, else out/<problem>).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -125,13 +130,19 @@ fn execute(command: Command) -> Result<(), Failure> {
         }
         Command::Run {
             problem,
+            restart,
             out,
             set,
             threads,
             quiet,
             plot: with_plot,
         } => {
-            let dir = run(&problem, out, &set, threads, quiet)?;
+            set_threads(threads)?;
+            let dir = match (problem, restart) {
+                (_, Some(dir)) => resume(&dir, quiet)?,
+                (Some(problem), None) => run(&problem, out, &set, quiet)?,
+                (None, None) => unreachable!("clap requires PROBLEM or --restart"),
+            };
             if with_plot {
                 plot(&[dir], None, &[], None)?;
             }
@@ -224,14 +235,8 @@ fn load(problem: &str, set: &[String]) -> Result<(Config, String), Failure> {
     Ok((parse_config(&merged)?, name))
 }
 
-fn run(
-    problem: &str,
-    out: Option<PathBuf>,
-    set: &[String],
-    threads: Option<usize>,
-    quiet: bool,
-) -> Result<PathBuf, Failure> {
-    let (config, name) = load(problem, set)?;
+/// Sets the worker threads (default: all cores).
+fn set_threads(threads: Option<usize>) -> Result<(), Failure> {
     if let Some(n) = threads {
         if n == 0 {
             return Err(Failure {
@@ -247,6 +252,16 @@ fn run(
                 message: format!("--threads {n}: {e}"),
             })?;
     }
+    Ok(())
+}
+
+fn run(
+    problem: &str,
+    out: Option<PathBuf>,
+    set: &[String],
+    quiet: bool,
+) -> Result<PathBuf, Failure> {
+    let (config, name) = load(problem, set)?;
     let out_dir = out
         .or_else(|| config.output.dir.as_ref().map(PathBuf::from))
         .unwrap_or_else(|| PathBuf::from("out").join(&name));
@@ -261,6 +276,20 @@ fn run(
     let mut progress = Progress::new(quiet);
     let result = sph_sim::run(&config, &out_dir, &mut progress);
     progress.finish();
+    report(result)
+}
+
+/// Continues the run in `dir` from its newest checkpoint.
+fn resume(dir: &Path, quiet: bool) -> Result<PathBuf, Failure> {
+    println!("sph-run: continuing the run in {}", dir.display());
+    let mut progress = Progress::new(quiet);
+    let result = sph_sim::restart(dir, &mut progress);
+    progress.finish();
+    report(result)
+}
+
+/// Prints a run's summary, or turns its error into a failure.
+fn report(result: Result<sph_sim::RunSummary, RunError>) -> Result<PathBuf, Failure> {
     match result {
         Ok(summary) => {
             println!(
@@ -347,5 +376,18 @@ impl Observer for Progress {
         if let Some(bar) = &self.bar {
             bar.println(format!("t = {time:.4e}: wrote {}", path.display()));
         }
+    }
+
+    fn checkpoint(&mut self, path: &Path, time: f64) {
+        if let Some(bar) = &self.bar {
+            bar.println(format!("t = {time:.4e}: checkpoint {}", path.display()));
+        }
+    }
+
+    fn resumed(&mut self, path: &Path, step: u64, time: f64) {
+        println!(
+            "resumed from {} (step {step}, t = {time:e})",
+            path.display()
+        );
     }
 }

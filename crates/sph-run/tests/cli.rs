@@ -180,3 +180,139 @@ fn a_failed_run_exits_with_status_1_after_writing_its_state() {
     );
     assert!(dir.join("snapshot_0001.csv").exists());
 }
+
+/// The files of a finished run that must not depend on how it got there.
+fn final_files(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let name = p.file_name().unwrap().to_string_lossy();
+            name.starts_with("snapshot_") || name == "diagnostics.csv"
+        })
+        .map(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            (name, std::fs::read(&p).unwrap())
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+/// A run killed with SIGKILL in the middle of writing a checkpoint (a test
+/// hook pauses halfway through the write) and continued with `--restart`
+/// ends with snapshots (HDF5 and CSV) and diagnostics identical, byte for
+/// byte, to those of a run that was never stopped.
+#[test]
+fn a_run_killed_while_writing_a_checkpoint_restarts_to_the_same_bytes() {
+    let args = |dir: &PathBuf| -> Vec<String> {
+        [
+            "run",
+            "sod",
+            "--quiet",
+            "--threads",
+            "2",
+            "--set",
+            "scheme.kind=\"gsph\"",
+            "--set",
+            "output.every=0.02",
+            "--set",
+            "output.checkpoint_every={steps=40}",
+            "--out",
+            dir.to_str().unwrap(),
+        ]
+        .map(str::to_owned)
+        .to_vec()
+    };
+    let reference = temp("restart-reference");
+    let out = Command::new(env!("CARGO_BIN_EXE_sph-run"))
+        .args(args(&reference))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+
+    let killed = temp("restart-killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sph-run"))
+        .args(args(&killed))
+        .env("SPH_TEST_CHECKPOINT_PAUSE_MS", "400")
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait until one checkpoint is complete and the next is half written.
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    let names = |dir: &PathBuf| -> Vec<String> {
+        std::fs::read_dir(dir)
+            .map(|d| {
+                d.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    loop {
+        let now = names(&killed);
+        let complete = now
+            .iter()
+            .any(|n| n.starts_with("checkpoint_") && n.ends_with(".bin"));
+        let writing = now
+            .iter()
+            .any(|n| n.starts_with("checkpoint_") && n.ends_with(".bin.tmp"));
+        if complete && writing {
+            break;
+        }
+        assert!(
+            std::time::Instant::now() < deadline,
+            "no checkpoint appeared: {now:?}"
+        );
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before it was killed"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    assert!(
+        !killed.join("snapshot_0010.csv").exists(),
+        "killed before the end"
+    );
+
+    let out = sph_run(&["run", "--restart", killed.to_str().unwrap(), "--quiet"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains("resumed from"),
+        "{}",
+        text(&out.stdout)
+    );
+    let (a, b) = (final_files(&reference), final_files(&killed));
+    assert_eq!(
+        a.iter().map(|f| &f.0).collect::<Vec<_>>(),
+        b.iter().map(|f| &f.0).collect::<Vec<_>>()
+    );
+    for ((name, x), (_, y)) in a.iter().zip(&b) {
+        assert!(x == y, "{name} differs after the restart");
+    }
+}
+
+#[test]
+fn restart_without_a_checkpoint_or_with_overrides_is_bad_input() {
+    let empty = temp("restart-empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    assert_bad_input(
+        &["run", "--restart", empty.to_str().unwrap()],
+        "config.toml",
+    );
+    assert_bad_input(
+        &[
+            "run",
+            "--restart",
+            empty.to_str().unwrap(),
+            "--set",
+            "time.t_end=1",
+        ],
+        "--set",
+    );
+    assert_bad_input(
+        &["run", "sod", "--restart", empty.to_str().unwrap()],
+        "--restart",
+    );
+}

@@ -1,6 +1,7 @@
 //! From a configuration to a finished run: setup, time loop, output
 //! schedule, diagnostics, and the comparison with the exact solution.
 
+use crate::checkpoint::Checkpoint;
 use crate::simulation::{Integrator, SimError, Simulation, SimulationParameters};
 use sph_core::{IdealGas, unit_ball_volume};
 use sph_io::{
@@ -43,6 +44,10 @@ pub trait Observer {
     fn step(&mut self, _report: &StepReport) {}
     /// A snapshot was written.
     fn snapshot(&mut self, _path: &Path, _time: f64) {}
+    /// A checkpoint was written.
+    fn checkpoint(&mut self, _path: &Path, _time: f64) {}
+    /// The run continues from the checkpoint `path` (step, time).
+    fn resumed(&mut self, _path: &Path, _step: u64, _time: f64) {}
 }
 
 impl Observer for () {}
@@ -86,6 +91,9 @@ pub enum RunError {
         /// The final snapshot written.
         snapshot: PathBuf,
     },
+    /// No usable checkpoint or configuration to restart from (exit status 2).
+    #[error("cannot restart: {0}")]
+    Restart(String),
     /// A file could not be written (exit status 1).
     #[error("cannot write {}: {source}", path.display())]
     Io {
@@ -100,7 +108,10 @@ impl RunError {
     /// True for errors of the input (exit status 2), false for failures of the
     /// run (exit status 1).
     pub fn is_bad_input(&self) -> bool {
-        matches!(self, RunError::Setup(_) | RunError::Initial(_))
+        matches!(
+            self,
+            RunError::Setup(_) | RunError::Initial(_) | RunError::Restart(_)
+        )
     }
 }
 
@@ -112,16 +123,38 @@ fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
 }
 
 /// Runs the simulation `config` describes, writing `config.toml`,
-/// snapshots and `diagnostics.csv` into `out_dir`.
+/// snapshots, checkpoints and `diagnostics.csv` into `out_dir`.
 pub fn run(
     config: &Config,
     out_dir: &Path,
     observer: &mut dyn Observer,
 ) -> Result<RunSummary, RunError> {
+    dispatch(config, out_dir, observer, false)
+}
+
+/// Continues the run in `out_dir` from its newest checkpoint, with the
+/// configuration in `out_dir/config.toml` (which the checkpoint must match),
+/// to the end: the snapshots, diagnostics and final state are bit for bit
+/// those of a run that never stopped.
+pub fn restart(out_dir: &Path, observer: &mut dyn Observer) -> Result<RunSummary, RunError> {
+    let path = out_dir.join("config.toml");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| RunError::Restart(format!("{}: {e}", path.display())))?;
+    let config = sph_io::parse_config(&text)
+        .map_err(|e| RunError::Restart(format!("{}: {e}", path.display())))?;
+    dispatch(&config, out_dir, observer, true)
+}
+
+fn dispatch(
+    config: &Config,
+    out_dir: &Path,
+    observer: &mut dyn Observer,
+    resume: bool,
+) -> Result<RunSummary, RunError> {
     match config.problem.dimension {
-        1 => run_in::<1>(config, out_dir, observer),
-        2 => run_in::<2>(config, out_dir, observer),
-        3 => run_in::<3>(config, out_dir, observer),
+        1 => run_in::<1>(config, out_dir, observer, resume),
+        2 => run_in::<2>(config, out_dir, observer, resume),
+        3 => run_in::<3>(config, out_dir, observer, resume),
         d => unreachable!("dimension {d} passed validation"),
     }
 }
@@ -130,11 +163,13 @@ fn run_in<const D: usize>(
     config: &Config,
     out_dir: &Path,
     observer: &mut dyn Observer,
+    resume: bool,
 ) -> Result<RunSummary, RunError> {
     struct WithKernel<'a, const D: usize> {
         config: &'a Config,
         out_dir: &'a Path,
         observer: &'a mut dyn Observer,
+        resume: bool,
     }
     impl<const D: usize> KernelVisitor for WithKernel<'_, D> {
         type Output = Result<RunSummary, RunError>;
@@ -148,7 +183,14 @@ fn run_in<const D: usize>(
                 fn visit<S: Scheme<D>>(self) -> Self::Output {
                     let job = self.job;
                     let scheme = S::configured(&scheme_parameters::<K, D>(job.config));
-                    run_with::<D, K, S>(self.kernel, scheme, job.config, job.out_dir, job.observer)
+                    run_with::<D, K, S>(
+                        self.kernel,
+                        scheme,
+                        job.config,
+                        job.out_dir,
+                        job.observer,
+                        job.resume,
+                    )
                 }
             }
             self.config
@@ -160,6 +202,7 @@ fn run_in<const D: usize>(
         config,
         out_dir,
         observer,
+        resume,
     })
 }
 
@@ -262,6 +305,7 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
     config: &Config,
     out_dir: &Path,
     observer: &mut dyn Observer,
+    resume: bool,
 ) -> Result<RunSummary, RunError> {
     let started = Instant::now();
     let parameters = simulation_parameters::<D>(config);
@@ -270,19 +314,11 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
     let ic = tube.build::<D>(&parameters.eos, config.eta(), K::SUPPORT)?;
 
     std::fs::create_dir_all(out_dir).map_err(io_error(out_dir))?;
-    let config_path = out_dir.join("config.toml");
     let resolved = toml::to_string(&config.resolved()).expect("a configuration serialises");
-    write_atomically(&config_path, |f| f.write_all(resolved.as_bytes()))
-        .map_err(io_error(&config_path))?;
-
-    let mut sim = Simulation::new(kernel, scheme, ic.particles, ic.domain, parameters)
-        .map_err(RunError::Initial)?;
-    observer.started(sim.particles.len(), D);
-
     let t_end = config.time.t_end;
     let every = config.output.every;
-    let mut snapshot_index = 0usize;
-    let parameters = flatten_parameters(&resolved.parse().expect("the resolved TOML parses"));
+    let snapshot_parameters =
+        flatten_parameters(&resolved.parse().expect("the resolved TOML parses"));
     let write_snapshot = |sim: &Simulation<D, K, S>, index: usize, observer: &mut dyn Observer| {
         let mut last = None;
         for format in &config.output.formats {
@@ -298,7 +334,7 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
                     let info = SnapshotInfo {
                         time: sim.time,
                         box_size: core::array::from_fn(|a| if a < D { size[a] } else { 0.0 }),
-                        parameters: parameters.clone(),
+                        parameters: snapshot_parameters.clone(),
                     };
                     write_hdf5_snapshot(&path, &sim.particles, &info)
                 }
@@ -312,12 +348,81 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
         Ok::<_, RunError>(last.expect("at least one format"))
     };
     let diagnostics_path = out_dir.join("diagnostics.csv");
-    let mut diagnostics = DiagnosticsWriter::new(&diagnostics_path);
-    let first = DiagnosticsRow::of(0, 0.0, 0.0, &sim.particles);
-    diagnostics.push(&first);
-    write_snapshot(&sim, snapshot_index, observer)?;
-    snapshot_index += 1;
-    let mut next_output = every.map_or(t_end, |e| e.min(t_end));
+    let (mut sim, first, mut diagnostics, mut snapshot_index, mut next_output) = if resume {
+        let (path, c) =
+            Checkpoint::<D>::newest(out_dir).map_err(|e| RunError::Restart(e.to_string()))?;
+        if c.config != resolved {
+            return Err(RunError::Restart(format!(
+                "{} was written with another configuration than {}",
+                path.display(),
+                out_dir.join("config.toml").display()
+            )));
+        }
+        if c.particles.len() != ic.particles.len() || c.cfl_time.len() != c.particles.len() {
+            return Err(RunError::Restart(format!(
+                "{} holds {} particles; the configuration gives {}",
+                path.display(),
+                c.particles.len(),
+                ic.particles.len()
+            )));
+        }
+        let sim = Simulation::resume(
+            kernel,
+            scheme,
+            c.particles,
+            ic.domain,
+            parameters,
+            c.cfl_time,
+            c.time,
+            c.step,
+        );
+        observer.resumed(&path, c.step, c.time);
+        let diagnostics = DiagnosticsWriter::resume(&diagnostics_path, c.diagnostics);
+        (
+            sim,
+            c.initial,
+            diagnostics,
+            c.snapshot_index as usize,
+            c.next_output,
+        )
+    } else {
+        let config_path = out_dir.join("config.toml");
+        write_atomically(&config_path, |f| f.write_all(resolved.as_bytes()))
+            .map_err(io_error(&config_path))?;
+        let sim = Simulation::new(kernel, scheme, ic.particles, ic.domain, parameters)
+            .map_err(RunError::Initial)?;
+        let mut diagnostics = DiagnosticsWriter::new(&diagnostics_path);
+        let first = DiagnosticsRow::of(0, 0.0, 0.0, &sim.particles);
+        diagnostics.push(&first);
+        write_snapshot(&sim, 0, observer)?;
+        (
+            sim,
+            first,
+            diagnostics,
+            1,
+            every.map_or(t_end, |e| e.min(t_end)),
+        )
+    };
+    observer.started(sim.particles.len(), D);
+    let checkpoint_every = config.output.checkpoint_every;
+    let mut last_checkpoint = Instant::now();
+    let write_checkpoint = |sim: &Simulation<D, K, S>,
+                            snapshot_index: usize,
+                            next_output: f64,
+                            diagnostics: &DiagnosticsWriter| {
+        let checkpoint = Checkpoint {
+            particles: sim.particles.clone(),
+            cfl_time: sim.cfl_time().to_vec(),
+            time: sim.time,
+            step: sim.step,
+            snapshot_index: snapshot_index as u64,
+            next_output,
+            initial: first,
+            diagnostics: diagnostics.text().to_owned(),
+            config: resolved.clone(),
+        };
+        checkpoint.write(out_dir).map_err(io_error(out_dir))
+    };
 
     let fail = |sim: &Simulation<D, K, S>,
                 error: SimError,
@@ -392,8 +497,20 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
                 }
             }
         }
+        let due = match (checkpoint_every.steps, checkpoint_every.minutes) {
+            (Some(n), _) => sim.step % n == 0,
+            (None, Some(m)) => last_checkpoint.elapsed().as_secs_f64() >= 60.0 * m,
+            (None, None) => false,
+        };
+        if due && sim.time < t_end {
+            let path = write_checkpoint(&sim, snapshot_index, next_output, &diagnostics)?;
+            observer.checkpoint(&path, sim.time);
+            last_checkpoint = Instant::now();
+        }
     }
     diagnostics.flush().map_err(io_error(&diagnostics_path))?;
+    let path = write_checkpoint(&sim, snapshot_index, next_output, &diagnostics)?;
+    observer.checkpoint(&path, sim.time);
 
     let last = DiagnosticsRow::of(sim.step, sim.time, 0.0, &sim.particles);
     let scale: f64 = sim

@@ -5,11 +5,13 @@
 //! The dimension, kernel and scheme are chosen once, in [`run`]; everything
 //! below is generic over them.
 
+mod checkpoint;
 mod driver;
 mod simulation;
 
+pub use checkpoint::{Checkpoint, CheckpointError};
 pub use driver::{
-    Observer, RunError, RunSummary, StepReport, run, scheme_parameters, shock_tube,
+    Observer, RunError, RunSummary, StepReport, restart, run, scheme_parameters, shock_tube,
     simulation_parameters,
 };
 pub use simulation::{Integrator, SimError, Simulation, SimulationParameters};

@@ -155,6 +155,41 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
         Ok(sim)
     }
 
+    /// A simulation continued from a checkpoint's state, exactly as it
+    /// stood: no pass is rerun (see [`crate::Checkpoint`]). `cfl_time` is
+    /// the last force pass's ([`Self::cfl_time`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn resume(
+        kernel: K,
+        scheme: S,
+        particles: Particles<D>,
+        domain: Domain<D>,
+        parameters: SimulationParameters,
+        cfl_time: Vec<f64>,
+        time: f64,
+        step: u64,
+    ) -> Self {
+        let n = particles.len();
+        Self {
+            kernel,
+            scheme,
+            particles,
+            domain,
+            derived: Derived::new(n),
+            parameters,
+            search: KdTreeSearch,
+            lists: VerletLists::new(ListKind::Symmetric, parameters.skin),
+            cfl_time,
+            time,
+            step,
+        }
+    }
+
+    /// The CFL time scales of the last force pass (what a checkpoint keeps).
+    pub fn cfl_time(&self) -> &[f64] {
+        &self.cfl_time
+    }
+
     /// The parameters.
     pub fn parameters(&self) -> &SimulationParameters {
         &self.parameters
