@@ -400,9 +400,45 @@ impl Default for OutputConfig {
     }
 }
 
+/// The dotted key of the line holding byte `at` of a TOML document: `key`
+/// under the last `[table]` header before it, or the header itself.
+fn key_at(text: &str, at: usize) -> Option<String> {
+    let at = at.min(text.len());
+    let line_start = text[..at].rfind('\n').map_or(0, |k| k + 1);
+    let line = text[line_start..].lines().next()?.trim();
+    let header = |l: &str| {
+        l.strip_prefix('[')
+            .and_then(|l| l.split(']').next())
+            .map(|h| h.trim().to_owned())
+    };
+    if line.starts_with('[') {
+        return header(line);
+    }
+    let key = line.split('=').next()?.trim().trim_matches('"');
+    if key.is_empty() || !line.contains('=') {
+        return None;
+    }
+    let table = text[..line_start]
+        .lines()
+        .rev()
+        .find_map(|l| header(l.trim()).filter(|_| l.trim().starts_with('[')));
+    Some(match table {
+        Some(t) => format!("{t}.{key}"),
+        None => key.to_owned(),
+    })
+}
+
 /// Parses and checks a configuration document.
 pub fn parse_config(text: &str) -> Result<Config, ConfigError> {
-    let config: Config = toml::from_str(text).map_err(|e| ConfigError::Parse(e.to_string()))?;
+    let config: Config = toml::from_str(text).map_err(|e| {
+        let key = e.span().and_then(|span| key_at(text, span.start));
+        ConfigError::Parse(match key {
+            // Name the key: a line number means little after --set merged
+            // the overrides into the document.
+            Some(key) => format!("{key}: {}", e.message().trim_end()),
+            None => e.to_string(),
+        })
+    })?;
     config.validate()?;
     Ok(config)
 }

@@ -8,7 +8,7 @@ use sph_physics::riemann::{ExactRiemann, PrimitiveState, RiemannError, RiemannSo
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SetupError {
     /// The Riemann problem has no exact solution here (vacuum, bad states).
-    #[error(transparent)]
+    #[error("problem.left, problem.right (and eos.gamma): {0}")]
     Riemann(#[from] RiemannError),
     /// A parameter is out of range.
     #[error("{key} = {value} is invalid: {requirement}")]
@@ -23,6 +23,23 @@ pub enum SetupError {
     /// The set would be too large to be sensible on one machine.
     #[error("the shock tube would have {0} particles (more than 2^31); lower problem.resolution")]
     TooManyParticles(usize),
+}
+
+/// The numbers [`ShockTube::build`] lays its lattices out with.
+struct Layout {
+    mass: f64,
+    width: f64,
+    n_left: usize,
+    n_right: usize,
+    dy_left: f64,
+    dy_right: f64,
+    dx_l: f64,
+    dx_r: f64,
+    x_min: f64,
+    x_max: f64,
+    layers_left: usize,
+    layers_right: usize,
+    total: usize,
 }
 
 /// L1 errors of a shock tube against its exact solution: the mean over the
@@ -143,16 +160,9 @@ impl ShockTube {
         Ok(())
     }
 
-    /// Builds the particles. `eos` gives the internal energy from the
-    /// pressure; `eta` (in `h = eta (m/rho)^(1/D)`) and the kernel's support
-    /// `zeta` (in units of `h`) give the first guess of `h` and the tube's
-    /// smallest width.
-    pub fn build<const D: usize>(
-        &self,
-        eos: &impl EquationOfState,
-        eta: f64,
-        zeta: f64,
-    ) -> Result<InitialConditions<D>, SetupError> {
+    /// The lattice layout of [`build`](Self::build): spacings, counts and
+    /// the box.
+    fn layout<const D: usize>(&self, eta: f64, zeta: f64) -> Result<Layout, SetupError> {
         let support = eta * zeta;
         self.check()?;
         let dx_left = 1.0 / self.resolution;
@@ -197,12 +207,62 @@ impl ShockTube {
         // The box ends exactly on the lattices, so the spacing across the
         // periodic face is the mean of the two, as at the interface.
         let (x_min, x_max) = (-(layers_left as f64) * dx_l, layers_right as f64 * dx_r);
-        let total =
-            layers_left * n_left.pow(D as u32 - 1) + layers_right * n_right.pow(D as u32 - 1);
+        // Saturating: an absurd resolution must give an error, not overflow.
+        let per_layer = |n: usize| n.saturating_pow(D as u32 - 1);
+        let total = layers_left
+            .saturating_mul(per_layer(n_left))
+            .saturating_add(layers_right.saturating_mul(per_layer(n_right)));
         if total > (1 << 31) {
             return Err(SetupError::TooManyParticles(total));
         }
+        Ok(Layout {
+            mass,
+            width,
+            n_left,
+            n_right,
+            dy_left,
+            dy_right,
+            dx_l,
+            dx_r,
+            x_min,
+            x_max,
+            layers_left,
+            layers_right,
+            total,
+        })
+    }
 
+    /// How many particles [`build`](Self::build) would make (without
+    /// making them), or why it would fail.
+    pub fn particle_count<const D: usize>(&self, eta: f64, zeta: f64) -> Result<usize, SetupError> {
+        Ok(self.layout::<D>(eta, zeta)?.total)
+    }
+
+    /// Builds the particles. `eos` gives the internal energy from the
+    /// pressure; `eta` (in `h = eta (m/rho)^(1/D)`) and the kernel's support
+    /// `zeta` (in units of `h`) give the first guess of `h` and the tube's
+    /// smallest width.
+    pub fn build<const D: usize>(
+        &self,
+        eos: &impl EquationOfState,
+        eta: f64,
+        zeta: f64,
+    ) -> Result<InitialConditions<D>, SetupError> {
+        let Layout {
+            mass,
+            width,
+            n_left,
+            n_right,
+            dy_left,
+            dy_right,
+            dx_l,
+            dx_r,
+            x_min,
+            x_max,
+            layers_left,
+            layers_right,
+            total,
+        } = self.layout::<D>(eta, zeta)?;
         let mut particles = Particles::with_capacity(total);
         let mut add_side = |state: &PrimitiveState,
                             layers: usize,

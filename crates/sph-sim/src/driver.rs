@@ -145,12 +145,30 @@ pub fn restart(out_dir: &Path, observer: &mut dyn Observer) -> Result<RunSummary
     dispatch(&config, out_dir, observer, true)
 }
 
+/// Checks everything about `config` that `run` checks before its first
+/// pass, without making particles: the problem's states and exact solution
+/// and the particle count (an absurd resolution is refused here, before any
+/// memory is asked for). Returns the particle count.
+pub fn check_input(config: &Config) -> Result<usize, RunError> {
+    let tube = shock_tube(config);
+    tube.exact()?;
+    let (eta, zeta) = (config.eta(), config.kernel().support());
+    let count = match config.problem.dimension {
+        1 => tube.particle_count::<1>(eta, zeta),
+        2 => tube.particle_count::<2>(eta, zeta),
+        3 => tube.particle_count::<3>(eta, zeta),
+        d => unreachable!("dimension {d} passed validation"),
+    };
+    Ok(count?)
+}
+
 fn dispatch(
     config: &Config,
     out_dir: &Path,
     observer: &mut dyn Observer,
     resume: bool,
 ) -> Result<RunSummary, RunError> {
+    check_input(config)?;
     match config.problem.dimension {
         1 => run_in::<1>(config, out_dir, observer, resume),
         2 => run_in::<2>(config, out_dir, observer, resume),
