@@ -6,6 +6,10 @@
 //! The text uses DejaVu Sans, embedded in the crate (`fonts/`, with its
 //! licence), so plotting needs no system font library.
 
+mod map;
+
+pub use map::{Grid, density_grid, plot_map};
+
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 use sph_io::{Config, ProblemKind, parse_config};
@@ -54,6 +58,38 @@ pub enum PlotError {
 
 fn draw_error(e: impl std::fmt::Display) -> PlotError {
     PlotError::Draw(e.to_string())
+}
+
+/// Makes the embedded font the one plotters draws text with (registering it
+/// again is harmless).
+fn register() -> Result<(), PlotError> {
+    register_font(FAMILY, FontStyle::Normal, FONT).map_err(|_| draw_error("bad font"))
+}
+
+/// The name a PNG is drawn under before it is renamed to `out` (plotters
+/// picks the format by the extension, so it must end in `.png`).
+fn temporary_name(out: &Path) -> PathBuf {
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "plot.png".into());
+    out.with_file_name(format!(".{name}.tmp.png"))
+}
+
+/// The problem in a title: its kind and states.
+fn problem_title(config: &Config) -> String {
+    let problem = &config.problem;
+    match problem.kind {
+        ProblemKind::ShockTube => format!(
+            "shock tube (rho, v, P) = ({}, {}, {}) | ({}, {}, {})",
+            problem.left.rho,
+            problem.left.v,
+            problem.left.p,
+            problem.right.rho,
+            problem.right.v,
+            problem.right.p
+        ),
+    }
 }
 
 /// A CSV snapshot read back: its column names and rows.
@@ -252,8 +288,7 @@ pub fn plot_profiles(runs: &[RunSnapshot], out: &Path) -> Result<(), PlotError> 
     let first = runs
         .first()
         .ok_or_else(|| PlotError::Draw("no runs".into()))?;
-    // Registering twice is harmless; the font is the same.
-    register_font(FAMILY, FontStyle::Normal, FONT).map_err(|_| draw_error("bad font"))?;
+    register()?;
     let xs: Vec<Vec<f64>> = runs
         .iter()
         .map(|r| r.snapshot.column("x").unwrap_or_default())
@@ -265,28 +300,16 @@ pub fn plot_profiles(runs: &[RunSnapshot], out: &Path) -> Result<(), PlotError> 
         let lo = all.clone().copied().fold(f64::INFINITY, f64::min);
         (lo, all.copied().fold(f64::NEG_INFINITY, f64::max))
     };
-    let name = out
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "plot.png".into());
-    let temporary = out.with_file_name(format!(".{name}.tmp.png"));
+    let temporary = temporary_name(out);
     {
         let root = BitMapBackend::new(&temporary, (1400, 1000)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_error)?;
-        let problem = &first.config.problem;
-        let title = match problem.kind {
-            ProblemKind::ShockTube => format!(
-                "shock tube (rho, v, P) = ({}, {}, {}) | ({}, {}, {}), {}D, t = {}",
-                problem.left.rho,
-                problem.left.v,
-                problem.left.p,
-                problem.right.rho,
-                problem.right.v,
-                problem.right.p,
-                problem.dimension,
-                short(first.time)
-            ),
-        };
+        let title = format!(
+            "{}, {}D, t = {}",
+            problem_title(&first.config),
+            first.config.problem.dimension,
+            short(first.time)
+        );
         let root = root.titled(&title, (FAMILY, 30)).map_err(draw_error)?;
         for (area, (column, label)) in root.split_evenly((2, 2)).iter().zip(PANELS) {
             let series: Vec<Vec<(f64, f64)>> = runs

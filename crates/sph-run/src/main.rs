@@ -63,9 +63,11 @@ enum Command {
         #[arg(long)]
         plot: bool,
     },
-    /// Plot a run's snapshot to PNG: the profiles of rho, v, P and u along x,
-    /// with the exact solution where the problem has one. Several run
-    /// directories are overlaid, one colour each (at most four).
+    /// Plot a run's snapshot to PNG: in 1D the profiles of rho, v, P and u
+    /// along x, with the exact solution where the problem has one; in 2D a
+    /// density map (in 3D the slice z = 0) above the density profile.
+    /// Several run directories are overlaid as profiles, one colour each (at
+    /// most four).
     Plot {
         /// Run output directories (the first one's problem gives the exact solution).
         #[arg(required = true)]
@@ -190,7 +192,11 @@ fn plot(
         runs.push(run);
     }
     let out = out.unwrap_or_else(|| dirs[0].join(format!("plot_{:04}.png", runs[0].index)));
-    sph_plot::plot_profiles(&runs, &out).map_err(bad)?;
+    if runs.len() == 1 && runs[0].config.problem.dimension >= 2 {
+        sph_plot::plot_map(&runs[0], &out).map_err(bad)?;
+    } else {
+        sph_plot::plot_profiles(&runs, &out).map_err(bad)?;
+    }
     println!("plot: wrote {}", out.display());
     Ok(())
 }

@@ -120,6 +120,39 @@ fn plot_draws_the_last_snapshot_and_rejects_a_missing_one() {
     );
 }
 
+#[test]
+fn plot_of_a_2d_and_a_3d_run_is_a_density_map() {
+    for dimension in ["2", "3"] {
+        let dir = temp(&format!("map-{dimension}"));
+        let out = sph_run(&[
+            "run",
+            "sod",
+            "--set",
+            &format!("problem.dimension={dimension}"),
+            "--set",
+            "problem.resolution=20",
+            "--set",
+            "scheme.kernel=cubic-spline",
+            "--set",
+            "time.t_end=0.05",
+            "--quiet",
+            "--plot",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let last = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with("plot_"))
+            .collect::<Vec<_>>();
+        assert_eq!(last.len(), 1, "{last:?}");
+        let png = std::fs::read(dir.join(&last[0])).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+        assert!(png.len() > 20_000, "a drawn map");
+    }
+}
+
 /// Bad input: status 2, a message naming the problem, no panic.
 fn assert_bad_input(args: &[&str], expected: &str) {
     let out = sph_run(args);

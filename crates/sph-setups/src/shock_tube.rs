@@ -292,18 +292,33 @@ impl ShockTube {
         add_side(&self.left, layers_left, dx_l, -1.0, n_left, dy_left);
         add_side(&self.right, layers_right, dx_r, 1.0, n_right, dy_right);
 
+        let domain = Self::periodic_box(x_min, x_max, width)?;
+        Ok(InitialConditions { particles, domain })
+    }
+
+    /// The periodic box [`build`](Self::build) puts the particles in,
+    /// without making them.
+    pub fn domain<const D: usize>(&self, eta: f64, zeta: f64) -> Result<Domain<D>, SetupError> {
+        let layout = self.layout::<D>(eta, zeta)?;
+        Self::periodic_box(layout.x_min, layout.x_max, layout.width)
+    }
+
+    /// `[x_min, x_max]` along the tube, `[-width/2, width/2]` across,
+    /// periodic in every direction.
+    fn periodic_box<const D: usize>(
+        x_min: f64,
+        x_max: f64,
+        width: f64,
+    ) -> Result<Domain<D>, SetupError> {
         let mut lower = Vector::splat(-0.5 * width);
         let mut upper = Vector::splat(0.5 * width);
         lower[0] = x_min;
         upper[0] = x_max;
-        let domain = Domain::new(lower, upper, [Boundary::Periodic; D]).map_err(|_| {
-            SetupError::Invalid {
-                key: "problem.width",
-                value: width,
-                requirement: "must be a finite number > 0",
-            }
-        })?;
-        Ok(InitialConditions { particles, domain })
+        Domain::new(lower, upper, [Boundary::Periodic; D]).map_err(|_| SetupError::Invalid {
+            key: "problem.width",
+            value: width,
+            requirement: "must be a finite number > 0",
+        })
     }
 }
 
