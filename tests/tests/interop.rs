@@ -1,7 +1,7 @@
 //! Interoperability: a 3D run's HDF5 and VTU snapshots read by h5py and
 //! meshio (installed by `scripts/python-env.sh` into a virtual environment
 //! under `target/`), every dataset and attribute checked against the run's
-//! CSV snapshot by `scripts/check_snapshot.py`.
+//! CSV snapshot by `scripts/check_snapshot.py`; and by our own reader.
 
 mod common;
 
@@ -20,6 +20,14 @@ fn hdf5_and_vtu_snapshots_of_a_3d_run_open_in_h5py_and_meshio() {
         ],
     );
     assert!(summary.particles > 1000);
+    // Our own reader of the HDF5 snapshot (sph-run plot's) gives exactly the
+    // CSV snapshot's table.
+    for index in [0, 2] {
+        let stem = dir.join(format!("snapshot_{index:04}"));
+        let from_h5 = sph_plot::SnapshotTable::read_hdf5(&stem.with_extension("h5"), 3).unwrap();
+        let from_csv = sph_plot::SnapshotTable::read(&stem.with_extension("csv")).unwrap();
+        assert_eq!(from_h5, from_csv, "snapshot {index}");
+    }
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let setup = Command::new("bash")
         .arg(root.join("scripts/python-env.sh"))

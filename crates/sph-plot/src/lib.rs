@@ -39,7 +39,7 @@ pub enum PlotError {
         message: String,
     },
     /// The directory has no snapshots.
-    #[error("{0}: no snapshot_NNNN.csv here (is it a run's output directory?)")]
+    #[error("{0}: no snapshot_NNNN.csv or .h5 here (is it a run's output directory?)")]
     NoSnapshot(PathBuf),
     /// The snapshot asked for does not exist.
     #[error("{dir}: there is no snapshot {index}; valid are 0 to {last}")]
@@ -92,16 +92,17 @@ fn problem_title(config: &Config) -> String {
     }
 }
 
-/// A CSV snapshot read back: its column names and rows.
+/// A snapshot read back as a table: the CSV snapshot's column names
+/// (`id,x[,y,z],vx[,vy,vz],mass,rho,u,p,h`) and one row per particle.
 #[derive(Clone, Debug, PartialEq)]
-pub struct CsvSnapshot {
+pub struct SnapshotTable {
     /// The header.
     pub columns: Vec<String>,
     /// One row per particle, in the header's order.
     pub rows: Vec<Vec<f64>>,
 }
 
-impl CsvSnapshot {
+impl SnapshotTable {
     /// Reads a snapshot written by [`sph_io::write_csv_snapshot`].
     pub fn read(path: &Path) -> Result<Self, PlotError> {
         let text = std::fs::read_to_string(path).map_err(|source| PlotError::Io {
@@ -139,6 +140,57 @@ impl CsvSnapshot {
         Ok(Self { columns, rows })
     }
 
+    /// Reads an HDF5 snapshot of a `dimension`-D run (written by
+    /// [`sph_io::write_hdf5_snapshot`]) into the CSV snapshot's columns.
+    pub fn read_hdf5(path: &Path, dimension: usize) -> Result<Self, PlotError> {
+        let format = |e: hdf5_pure::Error| PlotError::Format {
+            path: path.to_owned(),
+            message: e.to_string(),
+        };
+        let file = hdf5_pure::File::open(path).map_err(format)?;
+        let f64s = |name: &str| {
+            file.dataset(&format!("PartType0/{name}"))
+                .and_then(|d| d.read_f64())
+                .map_err(format)
+        };
+        let ids = file
+            .dataset("PartType0/ParticleIDs")
+            .and_then(|d| d.read_u64())
+            .map_err(format)?;
+        let (x, v) = (f64s("Coordinates")?, f64s("Velocities")?);
+        let scalars = [
+            "Masses",
+            "Density",
+            "InternalEnergy",
+            "Pressure",
+            "SmoothingLength",
+        ]
+        .map(f64s);
+        let scalars: Vec<Vec<f64>> = scalars.into_iter().collect::<Result<_, _>>()?;
+        let n = ids.len();
+        if x.len() != 3 * n || v.len() != 3 * n || scalars.iter().any(|c| c.len() != n) {
+            return Err(PlotError::Format {
+                path: path.to_owned(),
+                message: "datasets of different lengths".into(),
+            });
+        }
+        const AXES: [&str; 3] = ["x", "y", "z"];
+        let mut columns = vec!["id".to_owned()];
+        columns.extend(AXES[..dimension].iter().map(|a| (*a).to_owned()));
+        columns.extend(AXES[..dimension].iter().map(|a| format!("v{a}")));
+        columns.extend(["mass", "rho", "u", "p", "h"].map(str::to_owned));
+        let rows = (0..n)
+            .map(|k| {
+                let mut row = vec![ids[k] as f64];
+                row.extend_from_slice(&x[3 * k..3 * k + dimension]);
+                row.extend_from_slice(&v[3 * k..3 * k + dimension]);
+                row.extend(scalars.iter().map(|c| c[k]));
+                row
+            })
+            .collect();
+        Ok(Self { columns, rows })
+    }
+
     /// The values of column `name`, if there is one.
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let k = self.columns.iter().position(|c| c == name)?;
@@ -154,7 +206,7 @@ pub struct RunSnapshot {
     /// The run's resolved configuration (`config.toml`).
     pub config: Config,
     /// The snapshot.
-    pub snapshot: CsvSnapshot,
+    pub snapshot: SnapshotTable,
     /// Its index (`snapshot_NNNN.csv`).
     pub index: usize,
     /// Its simulation time: `min(k every, t_end)`; the last one's from the
@@ -178,17 +230,20 @@ impl RunSnapshot {
             path: dir.to_owned(),
             source,
         })?;
+        // Snapshots in CSV or HDF5 (CSV preferred where both exist).
         let mut indices: Vec<usize> = entries
             .filter_map(|e| e.ok())
             .filter_map(|e| {
                 let name = e.file_name().into_string().ok()?;
-                name.strip_prefix("snapshot_")?
-                    .strip_suffix(".csv")?
+                let rest = name.strip_prefix("snapshot_")?;
+                rest.strip_suffix(".csv")
+                    .or_else(|| rest.strip_suffix(".h5"))?
                     .parse()
                     .ok()
             })
             .collect();
         indices.sort_unstable();
+        indices.dedup();
         let last = *indices
             .last()
             .ok_or_else(|| PlotError::NoSnapshot(dir.to_owned()))?;
@@ -200,7 +255,13 @@ impl RunSnapshot {
                 last,
             });
         }
-        let snapshot = CsvSnapshot::read(&dir.join(format!("snapshot_{index:04}.csv")))?;
+        let csv = dir.join(format!("snapshot_{index:04}.csv"));
+        let snapshot = if csv.exists() {
+            SnapshotTable::read(&csv)?
+        } else {
+            let h5 = dir.join(format!("snapshot_{index:04}.h5"));
+            SnapshotTable::read_hdf5(&h5, config.problem.dimension)?
+        };
         let t_end = config.time.t_end;
         let time = match config.output.every {
             Some(every) if index < last => (index as f64 * every).min(t_end),
@@ -233,7 +294,7 @@ fn short(t: f64) -> String {
 
 /// The time of the last row of the run's `diagnostics.csv`, if it has one.
 fn last_step_time(dir: &Path) -> Option<f64> {
-    let diagnostics = CsvSnapshot::read(&dir.join("diagnostics.csv")).ok()?;
+    let diagnostics = SnapshotTable::read(&dir.join("diagnostics.csv")).ok()?;
     diagnostics.column("time")?.last().copied()
 }
 

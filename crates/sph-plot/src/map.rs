@@ -291,7 +291,7 @@ pub fn plot_map(run: &RunSnapshot, out: &Path) -> Result<(), PlotError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::CsvSnapshot;
+    use crate::SnapshotTable;
     use sph_core::{Boundary, Vector};
     use sph_kernels::CubicSpline;
 
@@ -315,7 +315,7 @@ mod tests {
         let run = RunSnapshot {
             label: String::new(),
             config,
-            snapshot: CsvSnapshot {
+            snapshot: SnapshotTable {
                 columns: ["x", "y", "mass", "h"].map(str::to_owned).to_vec(),
                 rows,
             },
