@@ -3,9 +3,11 @@
 //! - `test-suite`: every check CI runs: formatting, clippy with warnings as
 //!   errors, and every test of the workspace.
 //! - `bench`: the criterion benchmarks.
+//! - `validate`: the validation suite (`crates/sph-validate`), release build.
 
 mod bench;
 mod test_suite;
+mod validate;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -17,6 +19,10 @@ commands:
   test-suite                      format check, clippy -D warnings, all tests,
                                   the benchmarks' correctness checks
   bench [--quick] [FILTER]        criterion benchmarks (--quick: short measurement)
+  validate [--quick|--full] [--record]
+                                  every scheme against exact solutions, with
+                                  thresholds and a report (quick: in test-suite;
+                                  full: writes docs/validation/)
   help                            this message
 ";
 
@@ -25,6 +31,7 @@ fn main() -> ExitCode {
     let result = match args.first().map(String::as_str) {
         Some("test-suite") => test_suite::run(&args[1..]),
         Some("bench") => bench::run(&args[1..]),
+        Some("validate") => validate::run(&args[1..]),
         Some("help" | "--help" | "-h") | None => {
             print!("{HELP}");
             Ok(())

@@ -23,6 +23,8 @@ pub(crate) fn run(args: &[String]) -> Result<(), String> {
     // The benchmarks must keep compiling and their correctness checks hold:
     // `cargo test --benches` runs each benchmark once, without timing.
     cargo(&["test", "--workspace", "--locked", "--benches"])?;
+    // The validation suite at its quick size, in release mode.
+    crate::validate::run(&["--quick".to_owned()])?;
     println!(
         "\ntest-suite: all checks passed in {:.0} s",
         started.elapsed().as_secs_f64()

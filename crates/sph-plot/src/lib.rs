@@ -440,6 +440,105 @@ pub fn plot_profiles(runs: &[RunSnapshot], out: &Path) -> Result<(), PlotError> 
     })
 }
 
+/// One line of a convergence plot: a label and `(resolution, error)` points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Series {
+    /// The legend entry.
+    pub label: String,
+    /// `(resolution, L1 error)`, in order of resolution.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Error against resolution on log-log axes, one line per series (with a
+/// first-order slope for reference), into the PNG `out`.
+pub fn plot_convergence(title: &str, series: &[Series], out: &Path) -> Result<(), PlotError> {
+    register()?;
+    let all = series.iter().flat_map(|s| s.points.iter());
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64);
+    for &(x, y) in all.filter(|p| p.0 > 0.0 && p.1 > 0.0) {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    if !(x1 > 0.0 && y1 > 0.0) {
+        return Err(PlotError::Draw("no positive points to plot".into()));
+    }
+    let temporary = temporary_name(out);
+    {
+        let root = BitMapBackend::new(&temporary, (1000, 750)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_error)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, (FAMILY, 24))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(80)
+            .build_cartesian_2d(
+                (x0 / 1.2..x1 * 1.2).log_scale(),
+                (y0 / 1.5..y1 * 1.5).log_scale(),
+            )
+            .map_err(draw_error)?;
+        chart
+            .configure_mesh()
+            .x_desc("resolution (particles per unit length, left state)")
+            .y_desc("L1 error of the density")
+            .label_style((FAMILY, 15))
+            .axis_desc_style((FAMILY, 17))
+            .draw()
+            .map_err(draw_error)?;
+        // First order through the first series' first point.
+        if let Some(&(xa, ya)) = series.first().and_then(|s| s.points.first()) {
+            let slope = [(xa, ya * 1.3), (x1, ya * 1.3 * xa / x1)];
+            chart
+                .draw_series(LineSeries::new(slope, BLACK.mix(0.5).stroke_width(1)))
+                .map_err(draw_error)?
+                .label("first order")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.5)));
+        }
+        let palette = [
+            RGBColor(31, 119, 180),
+            RGBColor(214, 39, 40),
+            RGBColor(44, 160, 44),
+            RGBColor(148, 103, 189),
+            RGBColor(255, 127, 14),
+            RGBColor(140, 86, 75),
+            RGBColor(227, 119, 194),
+            RGBColor(23, 190, 207),
+        ];
+        for (k, s) in series.iter().enumerate() {
+            let colour = palette[k % palette.len()];
+            let points: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .copied()
+                .filter(|p| p.0 > 0.0 && p.1 > 0.0)
+                .collect();
+            chart
+                .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))
+                .map_err(draw_error)?
+                .label(s.label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+            chart
+                .draw_series(
+                    points
+                        .into_iter()
+                        .map(move |p| Circle::new(p, 4, colour.filled())),
+                )
+                .map_err(draw_error)?;
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FAMILY, 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(draw_error)?;
+        root.present().map_err(draw_error)?;
+    }
+    std::fs::rename(&temporary, out).map_err(|source| PlotError::Io {
+        path: out.to_owned(),
+        source,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::short;
