@@ -465,27 +465,33 @@ pub fn plot_convergence(title: &str, series: &[Series], out: &Path) -> Result<()
     {
         let root = BitMapBackend::new(&temporary, (1000, 750)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_error)?;
+        // Drawn in log10 coordinates on linear axes, labelled with the values
+        // (plotters' log axes label a range within one decade too sparsely).
+        let (lx0, lx1) = ((x0 / 1.2).log10(), (x1 * 1.2).log10());
+        let (ly0, ly1) = ((y0 / 1.5).log10(), (y1 * 1.5).log10());
         let mut chart = ChartBuilder::on(&root)
             .caption(title, (FAMILY, 24))
             .margin(15)
             .x_label_area_size(45)
             .y_label_area_size(80)
-            .build_cartesian_2d(
-                (x0 / 1.2..x1 * 1.2).log_scale(),
-                (y0 / 1.5..y1 * 1.5).log_scale(),
-            )
+            .build_cartesian_2d(lx0..lx1, ly0..ly1)
             .map_err(draw_error)?;
         chart
             .configure_mesh()
-            .x_desc("resolution (particles per unit length, left state)")
-            .y_desc("L1 error of the density")
+            .x_labels(8)
+            .y_labels(10)
+            .x_label_formatter(&|x| format!("{:.0}", 10f64.powf(*x)))
+            .y_label_formatter(&|y| format!("{:.2e}", 10f64.powf(*y)))
+            .x_desc("resolution (particles per unit length, left state; log scale)")
+            .y_desc("L1 error of the density (log scale)")
             .label_style((FAMILY, 15))
             .axis_desc_style((FAMILY, 17))
             .draw()
             .map_err(draw_error)?;
+        let log = |(x, y): (f64, f64)| (x.log10(), y.log10());
         // First order through the first series' first point.
         if let Some(&(xa, ya)) = series.first().and_then(|s| s.points.first()) {
-            let slope = [(xa, ya * 1.3), (x1, ya * 1.3 * xa / x1)];
+            let slope = [log((xa, ya * 1.3)), log((x1, ya * 1.3 * xa / x1))];
             chart
                 .draw_series(LineSeries::new(slope, BLACK.mix(0.5).stroke_width(1)))
                 .map_err(draw_error)?
@@ -509,6 +515,7 @@ pub fn plot_convergence(title: &str, series: &[Series], out: &Path) -> Result<()
                 .iter()
                 .copied()
                 .filter(|p| p.0 > 0.0 && p.1 > 0.0)
+                .map(log)
                 .collect();
             chart
                 .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))

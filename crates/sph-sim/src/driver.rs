@@ -329,7 +329,6 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
     let parameters = simulation_parameters::<D>(config);
     let tube = shock_tube(config);
     let solution = tube.exact()?;
-    let ic = tube.build::<D>(&parameters.eos, config.eta(), K::SUPPORT)?;
 
     std::fs::create_dir_all(out_dir).map_err(io_error(out_dir))?;
     let resolved = toml::to_string(&config.resolved()).expect("a configuration serialises");
@@ -376,19 +375,22 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
                 out_dir.join("config.toml").display()
             )));
         }
-        if c.particles.len() != ic.particles.len() || c.cfl_time.len() != c.particles.len() {
+        // The box and the count from the layout alone: no particles are made.
+        let domain = tube.domain::<D>(config.eta(), K::SUPPORT)?;
+        let count = tube.particle_count::<D>(config.eta(), K::SUPPORT)?;
+        if c.particles.len() != count || c.cfl_time.len() != c.particles.len() {
             return Err(RunError::Restart(format!(
                 "{} holds {} particles; the configuration gives {}",
                 path.display(),
                 c.particles.len(),
-                ic.particles.len()
+                count
             )));
         }
         let sim = Simulation::resume(
             kernel,
             scheme,
             c.particles,
-            ic.domain,
+            domain,
             parameters,
             c.cfl_time,
             c.time,
@@ -407,6 +409,7 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
         let config_path = out_dir.join("config.toml");
         write_atomically(&config_path, |f| f.write_all(resolved.as_bytes()))
             .map_err(io_error(&config_path))?;
+        let ic = tube.build::<D>(&parameters.eos, config.eta(), K::SUPPORT)?;
         let sim = Simulation::new(kernel, scheme, ic.particles, ic.domain, parameters)
             .map_err(RunError::Initial)?;
         let mut diagnostics = DiagnosticsWriter::new(&diagnostics_path);
