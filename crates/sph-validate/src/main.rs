@@ -297,7 +297,7 @@ fn main() -> ExitCode {
                 let message = e.to_string();
                 let reason = message.split("; the state").next().unwrap_or(&message);
                 println!(
-                    "[{:>3}/{}] {:<45} FAILED: {reason}",
+                    "[{:>3}/{}] {:<45} broke down: {reason}",
                     k + 1,
                     all.len(),
                     case.key()
