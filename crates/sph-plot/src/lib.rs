@@ -76,6 +76,14 @@ fn temporary_name(out: &Path) -> PathBuf {
     out.with_file_name(format!(".{name}.tmp.png"))
 }
 
+/// Moves the finished `temporary` PNG to `out`.
+fn rename_into_place(temporary: &Path, out: &Path) -> Result<(), PlotError> {
+    std::fs::rename(temporary, out).map_err(|source| PlotError::Io {
+        path: out.to_owned(),
+        source,
+    })
+}
+
 /// The problem in a title: its kind and states.
 fn problem_title(config: &Config) -> String {
     let problem = &config.problem;
@@ -434,10 +442,7 @@ pub fn plot_profiles(runs: &[RunSnapshot], out: &Path) -> Result<(), PlotError> 
         }
         root.present().map_err(draw_error)?;
     }
-    std::fs::rename(&temporary, out).map_err(|source| PlotError::Io {
-        path: out.to_owned(),
-        source,
-    })
+    crate::rename_into_place(&temporary, out)
 }
 
 /// One line of a convergence plot: a label and `(resolution, error)` points.
@@ -540,10 +545,7 @@ pub fn plot_convergence(title: &str, series: &[Series], out: &Path) -> Result<()
             .map_err(draw_error)?;
         root.present().map_err(draw_error)?;
     }
-    std::fs::rename(&temporary, out).map_err(|source| PlotError::Io {
-        path: out.to_owned(),
-        source,
-    })
+    crate::rename_into_place(&temporary, out)
 }
 
 #[cfg(test)]

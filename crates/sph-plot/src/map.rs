@@ -282,10 +282,7 @@ pub fn plot_map(run: &RunSnapshot, out: &Path) -> Result<(), PlotError> {
             .map_err(draw_error)?;
         root.present().map_err(draw_error)?;
     }
-    std::fs::rename(&temporary, out).map_err(|source| PlotError::Io {
-        path: out.to_owned(),
-        source,
-    })
+    crate::rename_into_place(&temporary, out)
 }
 
 #[cfg(test)]

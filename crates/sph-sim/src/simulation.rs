@@ -128,20 +128,16 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
         domain: Domain<D>,
         parameters: SimulationParameters,
     ) -> Result<Self, SimError> {
-        let n = particles.len();
-        let mut sim = Self {
+        let mut sim = Self::resume(
             kernel,
             scheme,
             particles,
             domain,
-            derived: Derived::new(n),
             parameters,
-            search: KdTreeSearch,
-            lists: VerletLists::new(ListKind::Symmetric, parameters.skin),
-            cfl_time: Vec::new(),
-            time: 0.0,
-            step: 0,
-        };
+            Vec::new(),
+            0.0,
+            0,
+        );
         sim.compute_forces()?;
         // Schemes whose pair terms depend on the step (Godunov SPH's
         // time-centred MUSCL states) get the first step's estimate and the
