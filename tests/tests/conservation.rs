@@ -82,6 +82,7 @@ fn random_set<const D: usize, K: Kernel>(
     let alpha = sph_core::FieldSpec {
         name: VISCOSITY_ALPHA,
         description: "alpha",
+        unit: sph_core::UnitExponents::NONE,
         initial: 1.0,
     };
     p.extra.declare(&alpha, n);

@@ -2,7 +2,9 @@
 //! stopped, also when the scheme and its dissipation keep per-particle
 //! state: the time-dependent viscosity coefficients of Morris & Monaghan
 //! and of Cullen & Dehnen (with its previous `div v`), DISPH, and
-//! conduction. The state passes through `Checkpoint::encode` and `decode`.
+//! conduction; and in 2D and 3D with the Verlet skin, whose state (the
+//! positions and radii of the last list build) the checkpoint keeps. The
+//! state passes through `Checkpoint::encode` and `decode`.
 
 use sph_io::{apply_override, parse_config, presets};
 use sph_kernels::{Kernel, QuinticSpline};
@@ -41,7 +43,20 @@ fn bits<const D: usize>(p: &sph_core::Particles<D>) -> Vec<u64> {
 }
 
 /// Runs `steps` steps, checkpoints, runs `steps` more; then resumes from
-/// the checkpoint and runs the same `steps`; both must agree bit for bit.
+/// the checkpoint and runs the same `steps`; both must agree bit for bit,
+/// with `threads` threads.
+fn restart_is_exact_on<const D: usize, S: Scheme<D>>(
+    config: &Config,
+    steps: usize,
+    threads: usize,
+) {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(|| restart_is_exact::<D, S>(config, steps));
+}
+
 fn restart_is_exact<const D: usize, S: Scheme<D>>(config: &Config, steps: usize) {
     let kernel = QuinticSpline;
     let parameters = sph_sim::simulation_parameters::<D>(config);
@@ -62,6 +77,7 @@ fn restart_is_exact<const D: usize, S: Scheme<D>>(config: &Config, steps: usize)
     let checkpoint = Checkpoint {
         particles: sim.particles.clone(),
         cfl_time: sim.cfl_time().to_vec(),
+        lists: sim.list_state(),
         time: sim.time,
         step: sim.step,
         snapshot_index: 0,
@@ -84,10 +100,12 @@ fn restart_is_exact<const D: usize, S: Scheme<D>>(config: &Config, steps: usize)
         back.time,
         back.step,
     );
+    resumed.restore_lists(back.lists).unwrap();
     for _ in 0..steps {
         advance(&mut resumed);
     }
     assert_eq!(resumed.step, sim.step);
+    assert_eq!(resumed.list_rebuilds(), sim.list_rebuilds());
     assert_eq!(resumed.time.to_bits(), sim.time.to_bits());
     assert!(
         bits(&resumed.particles) == bits(&sim.particles),
@@ -135,9 +153,6 @@ fn a_restart_with_the_cullen_dehnen_switch_and_conduction_is_bit_identical() {
 
 #[test]
 fn a_restart_of_disph_with_a_switch_in_2d_is_bit_identical() {
-    // (Without the Verlet skin: the state that decides when the lists are
-    // rebuilt is not in the checkpoint yet, which changes the last bits in
-    // 2D and 3D; an open issue.)
     let c = config(
         "contact",
         &[
@@ -145,8 +160,34 @@ fn a_restart_of_disph_with_a_switch_in_2d_is_bit_identical() {
             "problem.resolution=32",
             "scheme.kind=disph",
             "scheme.viscosity.switch=\"cullen_dehnen\"",
-            "neighbours.skin=0",
         ],
     );
     restart_is_exact::<2, sph_physics::scheme::Disph>(&c, 20);
+}
+
+/// The case of the issue that found the missing list state: the Gresho
+/// vortex at 40 first differed one step after the restart (|dv_x| up to
+/// 4.4e-9 by t = 1) when the lists were rebuilt on restart.
+#[test]
+fn a_restart_of_the_gresho_vortex_is_bit_identical_with_1_and_2_threads() {
+    let c = config("gresho", &["problem.resolution=40"]);
+    for threads in [1, 2] {
+        restart_is_exact_on::<2, sph_physics::scheme::StandardSph>(&c, 40, threads);
+    }
+}
+
+#[test]
+fn a_restart_of_the_3d_sedov_blast_is_bit_identical_with_1_and_2_threads() {
+    let c = config(
+        "sedov",
+        &[
+            "problem.dimension=3",
+            "problem.resolution=14",
+            "time.t_end=0.05",
+            "scheme.kind=gradh-sph",
+        ],
+    );
+    for threads in [1, 2] {
+        restart_is_exact_on::<3, sph_physics::scheme::GradhSph>(&c, 25, threads);
+    }
 }

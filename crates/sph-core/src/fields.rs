@@ -6,6 +6,31 @@
 //! declaration, so the driver keeps them without knowing what they are
 //! (in the spirit of SWIFT's per-scheme particle structs).
 
+/// The dimensions of a quantity as exponents of the base units of mass,
+/// length and time: what SWIFT's snapshots record per dataset as `U_M`,
+/// `U_L` and `U_t exponent` (density in 3D is `{1, -3, 0}`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct UnitExponents {
+    /// Exponent of mass.
+    pub mass: i8,
+    /// Exponent of length.
+    pub length: i8,
+    /// Exponent of time.
+    pub time: i8,
+}
+
+impl UnitExponents {
+    /// A pure number.
+    pub const NONE: Self = Self::new(0, 0, 0);
+    /// A rate, 1/time.
+    pub const PER_TIME: Self = Self::new(0, 0, -1);
+
+    /// `mass^m length^l time^t`.
+    pub const fn new(mass: i8, length: i8, time: i8) -> Self {
+        Self { mass, length, time }
+    }
+}
+
 /// The declaration of one per-particle field.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FieldSpec {
@@ -14,6 +39,8 @@ pub struct FieldSpec {
     pub name: &'static str,
     /// What it is, with units, for snapshot metadata.
     pub description: &'static str,
+    /// Its dimensions, for snapshot metadata.
+    pub unit: UnitExponents,
     /// The value a particle starts with.
     pub initial: f64,
 }
@@ -26,6 +53,8 @@ pub struct ExtraField {
     pub name: String,
     /// What it is ([`FieldSpec::description`]).
     pub description: String,
+    /// Its dimensions ([`FieldSpec::unit`]).
+    pub unit: UnitExponents,
     /// The value a particle pushed later starts with.
     pub initial: f64,
     /// One value per particle, indexed as the particles.
@@ -78,6 +107,7 @@ impl ExtraFields {
             self.fields.push(ExtraField {
                 name: spec.name.to_owned(),
                 description: spec.description.to_owned(),
+                unit: spec.unit,
                 initial: spec.initial,
                 values: vec![spec.initial; n],
             });
@@ -121,6 +151,7 @@ mod tests {
         let spec = FieldSpec {
             name: "alpha",
             description: "viscosity coefficient",
+            unit: UnitExponents::NONE,
             initial: 1.5,
         };
         fields.declare(&spec, 2);

@@ -22,6 +22,6 @@ mod vector;
 pub use dimension::{SUPPORTED_DIMENSIONS, assert_supported_dimension, unit_ball_volume};
 pub use domain::{Boundary, Domain, DomainError};
 pub use eos::{Eos, EosError, EquationOfState, IdealGas, Isothermal};
-pub use fields::{ExtraField, ExtraFields, FieldSpec};
+pub use fields::{ExtraField, ExtraFields, FieldSpec, UnitExponents};
 pub use particles::{ParticleError, Particles};
 pub use vector::{Vector, as_arrays};

@@ -47,4 +47,4 @@ pub use error::NeighbourError;
 pub use kdtree::{KdTreeSearch, PeriodicKdTree};
 pub use list::{NeighbourList, Separations};
 pub use search::{ListKind, NeighbourSearch, validate_inputs};
-pub use verlet::VerletLists;
+pub use verlet::{VerletLists, VerletState};

@@ -79,6 +79,42 @@ impl<const D: usize> VerletLists<D> {
         self.skin
     }
 
+    /// The state that decides the lists and their next rebuild (what a
+    /// checkpoint keeps).
+    pub fn state(&self) -> VerletState<D> {
+        VerletState {
+            built_positions: self.built_positions.clone(),
+            built_radii: self.built_radii.clone(),
+            rebuilds: self.rebuilds,
+        }
+    }
+
+    /// Lists as [`state`](Self::state) described them: rebuilt with
+    /// `search` from the stored positions and radii, as they were when they
+    /// were built (a state from before the first build gives empty lists).
+    pub fn restore(
+        &mut self,
+        search: &impl NeighbourSearch<D>,
+        domain: &Domain<D>,
+        state: VerletState<D>,
+    ) -> Result<(), NeighbourError> {
+        self.list = if state.built_positions.is_empty() {
+            NeighbourList::default()
+        } else {
+            validate_inputs(domain, &state.built_positions, &state.built_radii)?;
+            search.build(
+                self.kind,
+                domain,
+                &state.built_positions,
+                &state.built_radii,
+            )?
+        };
+        self.built_positions = state.built_positions;
+        self.built_radii = state.built_radii;
+        self.rebuilds = state.rebuilds;
+        Ok(())
+    }
+
     /// The largest distance any particle has moved since the last build.
     fn max_displacement(&self, domain: &Domain<D>, positions: &[Vector<D>]) -> f64 {
         positions
@@ -145,6 +181,23 @@ impl<const D: usize> VerletLists<D> {
         self.rebuilds += 1;
         Ok(true)
     }
+}
+
+/// What decides a [`VerletLists`]' contents and its next rebuild: the
+/// positions and inflated radii of the last build, and the count of builds.
+/// The lists themselves follow from the first two (the search is
+/// deterministic), so a checkpoint stores this and
+/// [`VerletLists::restore`] rebuilds the very same lists: the sums then run
+/// over the same candidates in the same order, and the next rebuild comes
+/// at the same step, as if the run had not stopped.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct VerletState<const D: usize> {
+    /// The positions at the last build (empty before the first).
+    pub built_positions: Vec<Vector<D>>,
+    /// The inflated radii `(1 + skin) R_i` (clipped) of the last build.
+    pub built_radii: Vec<f64>,
+    /// How many times the lists were built.
+    pub rebuilds: usize,
 }
 
 /// Limits each inflated radius to half the smallest period (never below the

@@ -9,7 +9,7 @@
 //! checkpointed with the particles, so a restart continues them exactly.
 
 use crate::Derived;
-use sph_core::{FieldSpec, Particles};
+use sph_core::{FieldSpec, Particles, UnitExponents};
 
 /// The name of the per-particle viscosity coefficient `alpha_i`.
 pub const VISCOSITY_ALPHA: &str = "viscosity_alpha";
@@ -105,6 +105,7 @@ impl ViscositySwitch {
         let alpha = |initial| FieldSpec {
             name: VISCOSITY_ALPHA,
             description: "artificial viscosity coefficient alpha_i (time-dependent switch)",
+            unit: UnitExponents::NONE,
             initial,
         };
         match self {
@@ -115,6 +116,7 @@ impl ViscositySwitch {
                 FieldSpec {
                     name: PREVIOUS_DIV_V,
                     description: "velocity divergence of the previous step (1/time)",
+                    unit: UnitExponents::PER_TIME,
                     initial: f64::NAN,
                 },
             ],

@@ -235,36 +235,32 @@ fn final_files(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
 /// A run killed with SIGKILL in the middle of writing a checkpoint (a test
 /// hook pauses halfway through the write) and continued with `--restart`
 /// ends with snapshots (HDF5 and CSV) and diagnostics identical, byte for
-/// byte, to those of a run that was never stopped.
-#[test]
-fn a_run_killed_while_writing_a_checkpoint_restarts_to_the_same_bytes() {
+/// byte, to those of a run that was never stopped: `run` names the problem
+/// and its overrides, `threads` the thread count of both runs.
+fn a_killed_run_restarts_to_the_same_bytes(name: &str, run: &[&str], threads: usize) {
     let args = |dir: &PathBuf| -> Vec<String> {
-        [
-            "run",
-            "sod",
-            "--quiet",
-            "--threads",
-            "2",
-            "--set",
-            "scheme.kind=\"gsph\"",
-            "--set",
-            "output.every=0.02",
-            "--set",
-            "output.checkpoint_every={steps=40}",
-            "--out",
-            dir.to_str().unwrap(),
-        ]
-        .map(str::to_owned)
-        .to_vec()
+        let mut args: Vec<String> = vec!["run".into()];
+        args.extend(run.iter().map(|a| (*a).to_owned()));
+        args.extend(
+            [
+                "--quiet",
+                "--threads",
+                &threads.to_string(),
+                "--out",
+                dir.to_str().unwrap(),
+            ]
+            .map(str::to_owned),
+        );
+        args
     };
-    let reference = temp("restart-reference");
+    let reference = temp(&format!("restart-{name}-{threads}-reference"));
     let out = Command::new(env!("CARGO_BIN_EXE_sph-run"))
         .args(args(&reference))
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", text(&out.stderr));
 
-    let killed = temp("restart-killed");
+    let killed = temp(&format!("restart-{name}-{threads}-killed"));
     let mut child = Command::new(env!("CARGO_BIN_EXE_sph-run"))
         .args(args(&killed))
         .env("SPH_TEST_CHECKPOINT_PAUSE_MS", "400")
@@ -272,7 +268,7 @@ fn a_run_killed_while_writing_a_checkpoint_restarts_to_the_same_bytes() {
         .spawn()
         .unwrap();
     // Wait until one checkpoint is complete and the next is half written.
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
     let names = |dir: &PathBuf| -> Vec<String> {
         std::fs::read_dir(dir)
             .map(|d| {
@@ -304,10 +300,8 @@ fn a_run_killed_while_writing_a_checkpoint_restarts_to_the_same_bytes() {
     }
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
-    assert!(
-        !killed.join("snapshot_0010.csv").exists(),
-        "killed before the end"
-    );
+    let (a, stopped) = (final_files(&reference), final_files(&killed));
+    assert!(stopped.len() < a.len(), "{name}: killed before the end");
 
     let out = sph_run(&["run", "--restart", killed.to_str().unwrap(), "--quiet"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
@@ -316,13 +310,65 @@ fn a_run_killed_while_writing_a_checkpoint_restarts_to_the_same_bytes() {
         "{}",
         text(&out.stdout)
     );
-    let (a, b) = (final_files(&reference), final_files(&killed));
+    let b = final_files(&killed);
     assert_eq!(
         a.iter().map(|f| &f.0).collect::<Vec<_>>(),
         b.iter().map(|f| &f.0).collect::<Vec<_>>()
     );
-    for ((name, x), (_, y)) in a.iter().zip(&b) {
-        assert!(x == y, "{name} differs after the restart");
+    for ((file, x), (_, y)) in a.iter().zip(&b) {
+        assert!(
+            x == y,
+            "{name}, {threads} threads: {file} differs after the restart"
+        );
+    }
+}
+
+#[test]
+fn a_killed_sod_run_restarts_to_the_same_bytes() {
+    let run = [
+        "sod",
+        "--set",
+        "scheme.kind=\"gsph\"",
+        "--set",
+        "output.every=0.02",
+        "--set",
+        "output.checkpoint_every={steps=40}",
+    ];
+    a_killed_run_restarts_to_the_same_bytes("sod", &run, 2);
+}
+
+/// In 2D and 3D the checkpoint must also hold the state of the Verlet
+/// lists (with the default skin), or the restarted run differs in the last
+/// bits one step after the restart.
+#[test]
+fn killed_2d_and_3d_runs_restart_to_the_same_bytes_with_1_and_2_threads() {
+    let gresho = [
+        "gresho",
+        "--set",
+        "problem.resolution=24",
+        "--set",
+        "time.t_end=0.3",
+        "--set",
+        "output.every=0.1",
+        "--set",
+        "output.checkpoint_every={steps=15}",
+    ];
+    let sedov = [
+        "sedov",
+        "--set",
+        "problem.dimension=3",
+        "--set",
+        "problem.resolution=12",
+        "--set",
+        "time.t_end=0.03",
+        "--set",
+        "output.every=0.01",
+        "--set",
+        "output.checkpoint_every={steps=4}",
+    ];
+    for threads in [1, 2] {
+        a_killed_run_restarts_to_the_same_bytes("gresho", &gresho, threads);
+        a_killed_run_restarts_to_the_same_bytes("sedov-3d", &sedov, threads);
     }
 }
 

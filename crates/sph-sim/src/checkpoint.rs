@@ -8,22 +8,26 @@
 //! dissipation declared (a time-dependent viscosity coefficient, ...), the
 //! CFL time scales of the last force pass, time and step, the
 //! output schedule, the diagnostics rows so far, the totals at the start,
-//! and the resolved configuration it belongs to. Neighbour lists are not
-//! stored: rebuilt lists hold a superset of the same pairs, visited in the
-//! same (sorted) order, and pairs beyond the support add nothing, so the
-//! sums come out bit for bit the same.
+//! and the resolved configuration it belongs to, and what decides the
+//! neighbour lists ([`VerletState`]: the positions and radii of their last
+//! build). The lists themselves are not stored but rebuilt from that state
+//! on restart; without it a restart would rebuild them at once, from the
+//! current positions, and the candidates (their order, and which particles
+//! the density pass searches afresh) would differ, which changes the last
+//! bits of the sums in 2D and 3D and then the next rebuild steps.
 //!
 //! File `checkpoint_SSSSSSSSSS.bin` (`S` the step), little-endian: the magic
-//! `SPHCKPT2`, then the fields in [`Checkpoint::encode`]'s order, then an
+//! `SPHCKPT3`, then the fields in [`Checkpoint::encode`]'s order, then an
 //! FNV-1a 64-bit hash of everything before it. It is written under a
 //! temporary name and renamed into place; the newest two are kept, so a
 //! damaged newest file (a disk error) still leaves one to restart from.
 
-use sph_core::{ExtraField, Particles, Vector};
+use sph_core::{ExtraField, Particles, UnitExponents, Vector};
 use sph_io::DiagnosticsRow;
+use sph_neighbours::VerletState;
 use std::path::{Path, PathBuf};
 
-const MAGIC: &[u8; 8] = b"SPHCKPT2";
+const MAGIC: &[u8; 8] = b"SPHCKPT3";
 
 /// A run's state between two steps.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,6 +36,8 @@ pub struct Checkpoint<const D: usize> {
     pub particles: Particles<D>,
     /// The CFL time scales of the last force pass.
     pub cfl_time: Vec<f64>,
+    /// The state of the force lists ([`crate::Simulation::list_state`]).
+    pub lists: VerletState<D>,
     /// Simulation time.
     pub time: f64,
     /// Steps taken.
@@ -184,17 +190,25 @@ impl<const D: usize> Checkpoint<D> {
         }
         w.vectors(&p.acceleration);
         w.f64s(&p.internal_energy_rate);
-        // The declared fields: count, then name, description, initial value
-        // and N values each.
+        // The declared fields: count, then name, description, unit
+        // exponents, initial value and N values each.
         w.u64(p.extra.len() as u64);
         for field in p.extra.iter() {
             w.text(&field.name);
             w.text(&field.description);
+            let u = field.unit;
+            w.0.extend_from_slice(&[u.mass, u.length, u.time].map(|e| e as u8));
             w.f64(field.initial);
             w.f64s(&field.values);
         }
         w.u64(self.cfl_time.len() as u64);
         w.f64s(&self.cfl_time);
+        let lists = &self.lists;
+        w.u64(lists.rebuilds as u64);
+        w.u64(lists.built_positions.len() as u64);
+        w.vectors(&lists.built_positions);
+        w.u64(lists.built_radii.len() as u64);
+        w.f64s(&lists.built_radii);
         w.text(&self.diagnostics);
         w.text(&self.config);
         let hash = fnv1a(&w.0);
@@ -259,17 +273,39 @@ impl<const D: usize> Checkpoint<D> {
         for _ in 0..fields {
             let name = r.text()?;
             let description = r.text()?;
+            let e = r.take(3)?;
+            let unit = UnitExponents::new(e[0] as i8, e[1] as i8, e[2] as i8);
             let initial = r.f64()?;
             let values = r.f64s(n)?;
             p.extra.insert(ExtraField {
                 name,
                 description,
+                unit,
                 initial,
                 values,
             });
         }
         let m = r.len()?;
         let cfl_time = r.f64s(m)?;
+        let rebuilds = r.u64()?;
+        let built = r.len()?;
+        let built_positions = r.vectors(built)?;
+        let built = r.len()?;
+        let built_radii = r.f64s(built)?;
+        if built_radii.len() != built_positions.len()
+            || !(built_positions.is_empty() || built_positions.len() == n)
+        {
+            return Err(format!(
+                "neighbour-list state for {} positions and {} radii, with {n} particles",
+                built_positions.len(),
+                built_radii.len()
+            ));
+        }
+        let lists = VerletState {
+            built_positions,
+            built_radii,
+            rebuilds: usize::try_from(rebuilds).map_err(|e| e.to_string())?,
+        };
         let diagnostics = r.text()?;
         let config = r.text()?;
         if r.at != body.len() {
@@ -278,6 +314,7 @@ impl<const D: usize> Checkpoint<D> {
         Ok(Self {
             particles: p,
             cfl_time,
+            lists,
             time,
             step,
             snapshot_index,
@@ -373,11 +410,17 @@ mod tests {
         p.extra.insert(ExtraField {
             name: "viscosity_alpha".into(),
             description: "alpha".into(),
+            unit: UnitExponents::PER_TIME,
             initial: 1.0,
             values: vec![0.1, 0.2, 0.3, 0.4, f64::NAN],
         });
         Checkpoint {
             cfl_time: vec![0.01; 5],
+            lists: VerletState {
+                built_positions: p.position.clone(),
+                built_radii: vec![0.25; 5],
+                rebuilds: 7,
+            },
             time: 0.125,
             step: 42,
             snapshot_index: 3,

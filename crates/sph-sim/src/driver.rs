@@ -546,7 +546,7 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
                 count
             )));
         }
-        let sim = Simulation::resume(
+        let mut sim = Simulation::resume(
             kernel,
             scheme,
             c.particles,
@@ -556,6 +556,8 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
             c.time,
             c.step,
         );
+        sim.restore_lists(c.lists)
+            .map_err(|e| RunError::Restart(format!("{}: {e}", path.display())))?;
         observer.resumed(&path, c.step, c.time);
         // Rows written after the checkpoint are written again.
         truncate_measures(&measures_path, c.time).map_err(io_error(&measures_path))?;
@@ -597,6 +599,7 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
         let checkpoint = Checkpoint {
             particles: sim.particles.clone(),
             cfl_time: sim.cfl_time().to_vec(),
+            lists: sim.list_state(),
             time: sim.time,
             step: sim.step,
             snapshot_index: snapshot_index as u64,

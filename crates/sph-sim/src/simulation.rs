@@ -2,7 +2,7 @@
 
 use sph_core::{Domain, EquationOfState, FieldSpec, IdealGas, ParticleError, Particles};
 use sph_kernels::Kernel;
-use sph_neighbours::{KdTreeSearch, ListKind, NeighbourError, VerletLists};
+use sph_neighbours::{KdTreeSearch, ListKind, NeighbourError, VerletLists, VerletState};
 use sph_physics::timestep::{Limiter, TimeStep, TimeStepParameters, time_step};
 use sph_physics::{
     CflLength, DensityError, DensityParameters, Derived, Dissipation, Gradients, Scheme,
@@ -208,6 +208,22 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
     /// The parameters.
     pub fn parameters(&self) -> &SimulationParameters {
         &self.parameters
+    }
+
+    /// The state of the force lists (what a checkpoint keeps, so that a
+    /// restart sees the same lists and rebuilds them at the same steps).
+    pub fn list_state(&self) -> VerletState<D> {
+        self.lists.state()
+    }
+
+    /// Restores the force lists of a checkpoint's [`list_state`]
+    /// (after [`resume`](Self::resume)); without it the lists are rebuilt at
+    /// the next step, which changes the last bits of the sums in 2D and 3D.
+    ///
+    /// [`list_state`]: Self::list_state
+    pub fn restore_lists(&mut self, state: VerletState<D>) -> Result<(), SimError> {
+        self.lists.restore(&self.search, &self.domain, state)?;
+        Ok(())
     }
 
     /// How many times the force lists were rebuilt.
