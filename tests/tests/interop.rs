@@ -1,37 +1,26 @@
-//! Interoperability: a 3D run's HDF5 and VTU snapshots read by h5py and
-//! meshio (installed by `scripts/python-env.sh` into a virtual environment
-//! under `target/`), every dataset and attribute checked against the run's
-//! CSV snapshot by `scripts/check_snapshot.py`; and by our own reader.
+//! Interoperability: snapshots of a 1D, a 2D and a 3D run read by h5py,
+//! meshio, swiftsimio, yt and pynbody (installed by `scripts/python-env.sh`
+//! into a virtual environment under `target/`), every field checked against
+//! the run's CSV snapshot, with the time, the box and the units, by
+//! `scripts/check_snapshot.py`; a yt slice and a swiftsimio projection of
+//! the 3D Sedov blast must show it centred; the code on
+//! `docs/reading-snapshots.md` runs; and our own reader (`sph-run plot`'s)
+//! gives the CSV table back.
 
 mod common;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
-#[test]
-fn hdf5_and_vtu_snapshots_of_a_3d_run_open_in_h5py_and_meshio() {
-    let (config, dir, summary) = common::run(
-        "sod",
-        &[
-            "problem.dimension=3",
-            "problem.resolution=20",
-            "output.every=0.1",
-            "output.formats=[\"hdf5\", \"csv\", \"vtu\"]",
-        ],
-    );
-    assert!(summary.particles > 1000);
-    // Our own reader of the HDF5 snapshot (sph-run plot's) gives exactly the
-    // CSV snapshot's table.
-    for index in [0, 2] {
-        let stem = dir.join(format!("snapshot_{index:04}"));
-        let from_h5 = sph_plot::SnapshotTable::read_hdf5(&stem.with_extension("h5"), 3).unwrap();
-        let from_csv = sph_plot::SnapshotTable::read(&stem.with_extension("csv")).unwrap();
-        assert_eq!(from_h5, from_csv, "snapshot {index}");
-    }
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// The virtual environment's python.
+fn python() -> String {
     let setup = Command::new("bash")
-        .arg(root.join("scripts/python-env.sh"))
-        .arg(root.join("target/python-env"))
+        .arg(root().join("scripts/python-env.sh"))
+        .arg(root().join("target/python-env"))
         .output()
         .expect("bash runs");
     assert!(
@@ -39,22 +28,105 @@ fn hdf5_and_vtu_snapshots_of_a_3d_run_open_in_h5py_and_meshio() {
         "scripts/python-env.sh failed (python3 with venv and access to the package registry are needed):\n{}",
         String::from_utf8_lossy(&setup.stderr)
     );
-    let python = String::from_utf8(setup.stdout).unwrap().trim().to_owned();
-    for (index, time) in [(0, 0.0), (2, config.time.t_end)] {
-        let check = Command::new(&python)
-            .arg(root.join("scripts/check_snapshot.py"))
-            .arg(&dir)
-            .arg(index.to_string())
-            .arg(time.to_string())
-            .arg("3")
-            .output()
-            .expect("python runs");
-        let report = String::from_utf8_lossy(&check.stdout);
-        println!("snapshot {index}:\n{report}");
-        assert!(
-            check.status.success() && report.contains("all checks passed"),
-            "snapshot {index}: {report}\n{}",
-            String::from_utf8_lossy(&check.stderr)
-        );
+    String::from_utf8(setup.stdout).unwrap().trim().to_owned()
+}
+
+/// Runs `scripts/NAME` with `args`; it must print `expect` and succeed.
+fn script(python: &str, name: &str, args: &[&str], expect: &str) {
+    let out = Command::new(python)
+        .arg(root().join("scripts").join(name))
+        .args(args)
+        .output()
+        .expect("python runs");
+    let report = String::from_utf8_lossy(&out.stdout);
+    println!("{name} {args:?}:\n{report}");
+    assert!(
+        out.status.success() && report.contains(expect),
+        "{name} {args:?}: {report}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Checks snapshots `indices` of the `dimension`-D run in `dir`.
+fn check_run(python: &str, dir: &Path, dimension: usize, indices: &[(usize, f64)], blast: bool) {
+    for &(index, time) in indices {
+        // Our own reader gives the CSV table back: every column exactly but
+        // the positions, which went through the shift into SWIFT's frame
+        // and back (a rounding of the box size at most).
+        let stem = dir.join(format!("snapshot_{index:04}"));
+        let h5 = sph_plot::SnapshotTable::read_hdf5(&stem.with_extension("h5"), dimension).unwrap();
+        let csv = sph_plot::SnapshotTable::read(&stem.with_extension("csv")).unwrap();
+        // (It reads the fixed fields: the CSV's first columns.)
+        assert_eq!(h5.columns, csv.columns[..h5.columns.len()]);
+        assert_eq!(h5.rows.len(), csv.rows.len());
+        for (a, b) in h5.rows.iter().zip(&csv.rows) {
+            for (k, (x, y)) in a.iter().zip(b).enumerate() {
+                let position = (1..=dimension).contains(&k);
+                // (The boxes here have sides up to 3.)
+                let tolerance = if position {
+                    2.0 * f64::EPSILON * 3.0
+                } else {
+                    0.0
+                };
+                assert!((x - y).abs() <= tolerance, "{}: {x} != {y}", h5.columns[k]);
+            }
+        }
+        let mut args = vec![
+            dir.to_str().unwrap().to_owned(),
+            index.to_string(),
+            time.to_string(),
+            dimension.to_string(),
+        ];
+        if blast && index == indices.last().unwrap().0 {
+            args.push("--blast".into());
+        }
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        script(python, "check_snapshot.py", &args, "all checks passed");
     }
+}
+
+#[test]
+fn snapshots_open_in_swiftsimio_yt_pynbody_h5py_and_meshio() {
+    let python = python();
+    let formats = "output.formats=[\"hdf5\", \"csv\", \"vtu\"]";
+    let (sod, sod_dir, _) = common::run("sod", &["problem.resolution=100", formats]);
+    check_run(
+        &python,
+        &sod_dir,
+        1,
+        &[(0, 0.0), (4, sod.time.t_end)],
+        false,
+    );
+    // With the Cullen & Dehnen switch, whose two per-particle fields the
+    // snapshots carry.
+    let (_, gresho_dir, _) = common::run(
+        "gresho",
+        &[
+            "problem.resolution=24",
+            "scheme.viscosity.switch=\"cullen_dehnen\"",
+            formats,
+        ],
+    );
+    check_run(&python, &gresho_dir, 2, &[(0, 0.0), (4, 1.0)], false);
+    let (_, sedov_dir, summary) = common::run(
+        "sedov",
+        &[
+            "problem.dimension=3",
+            "problem.resolution=16",
+            "time.t_end=0.05",
+            formats,
+        ],
+    );
+    assert_eq!(summary.particles, 4096);
+    check_run(&python, &sedov_dir, 3, &[(0, 0.0), (2, 0.05)], true);
+
+    let page = root().join("docs/reading-snapshots.md");
+    let sedov = format!("sedov={}", sedov_dir.display());
+    let gresho = format!("gresho={}", gresho_dir.display());
+    script(
+        &python,
+        "run_doc_examples.py",
+        &[page.to_str().unwrap(), &sedov, &gresho],
+        "blocks ran",
+    );
 }

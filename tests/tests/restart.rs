@@ -85,6 +85,7 @@ fn restart_is_exact<const D: usize, S: Scheme<D>>(config: &Config, steps: usize)
         initial: sph_io::DiagnosticsRow::of(0, 0.0, 0.0, &sim.particles),
         diagnostics: String::new(),
         config: String::new(),
+        given: String::new(),
     };
     let back = Checkpoint::<D>::decode(&checkpoint.encode()).unwrap();
     for _ in 0..steps {

@@ -40,8 +40,9 @@ fn invalid(key: &str, value: impl ToString, requirement: impl ToString) -> Confi
     }
 }
 
-/// The whole configuration of a run.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// The whole configuration of a run. Two are equal when they describe the
+/// same run, however they were written ([`Config::given`] is not compared).
+#[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Config {
     /// What to simulate.
@@ -58,6 +59,23 @@ pub struct Config {
     /// Output files.
     #[serde(default)]
     pub output: OutputConfig,
+    /// The document as it was given (the preset or file, with the `--set`
+    /// overrides merged in), which the HDF5 snapshots record in
+    /// `/Parameters` ([`crate::parameter_record`]); set by
+    /// [`parse_config`], never serialised.
+    #[serde(skip)]
+    pub given: Option<toml::Table>,
+}
+
+impl PartialEq for Config {
+    fn eq(&self, other: &Self) -> bool {
+        self.problem == other.problem
+            && self.eos == other.eos
+            && self.scheme == other.scheme
+            && self.time == other.time
+            && self.neighbours == other.neighbours
+            && self.output == other.output
+    }
 }
 
 /// The built-in problem kinds.
@@ -833,7 +851,10 @@ pub fn parse_config(text: &str) -> Result<Config, ConfigError> {
         })
     })?;
     config.validate()?;
-    Ok(config)
+    Ok(Config {
+        given: text.parse().ok(),
+        ..config
+    })
 }
 
 /// Applies one `--set KEY=VALUE` to a parsed TOML document. `VALUE` is TOML

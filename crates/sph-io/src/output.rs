@@ -24,28 +24,16 @@ pub fn write_atomically(
 }
 
 /// The particle indices in id order (every snapshot format lists them so).
-fn id_order<const D: usize>(particles: &Particles<D>) -> Vec<usize> {
+pub(crate) fn id_order<const D: usize>(particles: &Particles<D>) -> Vec<usize> {
     let mut order: Vec<usize> = (0..particles.len()).collect();
     order.sort_unstable_by_key(|&i| particles.id[i]);
     order
 }
 
-/// What a snapshot records besides the particles.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SnapshotInfo {
-    /// Simulation time.
-    pub time: f64,
-    /// The box's extent per axis, zero-padded to three.
-    pub box_size: [f64; 3],
-    /// The run's configuration as dotted keys and TOML values
-    /// ([`flatten_parameters`]).
-    pub parameters: Vec<(String, String)>,
-}
-
 /// A TOML document as `(dotted key, TOML value)` pairs, tables flattened,
-/// in key order: `scheme.kind = "\"gsph\""`, `time.t_end = "0.2"`.
-pub fn flatten_parameters(table: &toml::Table) -> Vec<(String, String)> {
-    fn walk(prefix: &str, table: &toml::Table, out: &mut Vec<(String, String)>) {
+/// in key order: `("scheme.kind", "gsph")`, `("time.t_end", 0.2)`.
+pub fn flatten_parameters(table: &toml::Table) -> Vec<(String, toml::Value)> {
+    fn walk(prefix: &str, table: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
         for (key, value) in table {
             let name = if prefix.is_empty() {
                 key.clone()
@@ -54,7 +42,7 @@ pub fn flatten_parameters(table: &toml::Table) -> Vec<(String, String)> {
             };
             match value {
                 toml::Value::Table(inner) => walk(&name, inner, out),
-                other => out.push((name, other.to_string())),
+                other => out.push((name, other.clone())),
             }
         }
     }
@@ -63,102 +51,30 @@ pub fn flatten_parameters(table: &toml::Table) -> Vec<(String, String)> {
     out
 }
 
-/// `snapshot_NNNN.h5`, the Gadget/SWIFT layout (DESIGN.md, "Output"):
-///
-/// - `/Header` attributes `Time`, `BoxSize` (3 values), `NumPart_ThisFile`
-///   and `NumPart_Total` (6 values, gas first), `NumFilesPerSnapshot` (1),
-///   `Dimension`;
-/// - `/Units`: the code's units in cgs, all 1 (the problems are
-///   dimensionless), SWIFT's attribute names;
-/// - `/Parameters`: one string attribute per configuration key (dotted
-///   names, TOML values);
-/// - `/PartType0`: `Coordinates` and `Velocities` (N x 3, zero-padded below
-///   3D), `Masses`, `Density`, `InternalEnergy`, `Pressure`,
-///   `SmoothingLength` (f64) and `ParticleIDs` (u64), in id order, then
-///   the fields the scheme and its components declared
-///   ([`Particles::extra`]), named in CamelCase (`viscosity_alpha` as
-///   `ViscosityAlpha`).
-///
-/// Written with the pure-Rust `hdf5-pure`, into memory, then atomically.
-pub fn write_hdf5_snapshot<const D: usize>(
-    path: &Path,
-    particles: &Particles<D>,
-    info: &SnapshotInfo,
-) -> io::Result<()> {
-    use hdf5_pure::{AttrValue, FileBuilder};
-    let order = id_order(particles);
-    let n = order.len() as u64;
-    let mut file = FileBuilder::new();
-
-    let mut header = file.create_group("Header");
-    header.set_attr("Time", AttrValue::F64(info.time));
-    header.set_attr("BoxSize", AttrValue::F64Array(info.box_size.to_vec()));
-    header.set_attr(
-        "NumPart_ThisFile",
-        AttrValue::U64Array(vec![n, 0, 0, 0, 0, 0]),
-    );
-    header.set_attr("NumPart_Total", AttrValue::U64Array(vec![n, 0, 0, 0, 0, 0]));
-    header.set_attr("NumFilesPerSnapshot", AttrValue::I32(1));
-    header.set_attr("Dimension", AttrValue::I32(D as i32));
-    file.add_group(header.finish());
-
-    let mut units = file.create_group("Units");
-    for name in [
-        "Unit length in cgs (U_L)",
-        "Unit mass in cgs (U_M)",
-        "Unit time in cgs (U_t)",
-        "Unit current in cgs (U_I)",
-        "Unit temperature in cgs (U_T)",
-    ] {
-        units.set_attr(name, AttrValue::F64(1.0));
-    }
-    units.set_attr(
-        "Note",
-        AttrValue::String("code units: the problems are dimensionless".into()),
-    );
-    file.add_group(units.finish());
-
-    let mut parameters = file.create_group("Parameters");
-    for (key, value) in &info.parameters {
-        parameters.set_attr(key, AttrValue::String(value.clone()));
-    }
-    file.add_group(parameters.finish());
-
-    let padded = |v: &[sph_core::Vector<D>]| -> Vec<f64> {
-        order
-            .iter()
-            .flat_map(|&i| (0..3).map(move |a| if a < D { v[i][a] } else { 0.0 }))
-            .collect()
-    };
-    let scalar = |v: &[f64]| -> Vec<f64> { order.iter().map(|&i| v[i]).collect() };
-    let mut gas = file.create_group("PartType0");
-    gas.create_dataset("Coordinates")
-        .with_f64_data(&padded(&particles.position))
-        .with_shape(&[n, 3]);
-    gas.create_dataset("Velocities")
-        .with_f64_data(&padded(&particles.velocity))
-        .with_shape(&[n, 3]);
-    for (name, values) in [
-        ("Masses", &particles.mass),
-        ("Density", &particles.density),
-        ("InternalEnergy", &particles.internal_energy),
-        ("Pressure", &particles.pressure),
-        ("SmoothingLength", &particles.smoothing_length),
-    ] {
-        gas.create_dataset(name).with_f64_data(&scalar(values));
-    }
-    for field in particles.extra.iter() {
-        gas.create_dataset(&camel_case(&field.name))
-            .with_f64_data(&scalar(&field.values));
-    }
-    let ids: Vec<u64> = order.iter().map(|&i| particles.id[i]).collect();
-    gas.create_dataset("ParticleIDs").with_u64_data(&ids);
-    file.add_group(gas.finish());
-
-    let bytes = file
-        .finish()
-        .map_err(|e| io::Error::other(format!("HDF5 encoding failed: {e}")))?;
-    write_atomically(path, |out| out.write_all(&bytes))
+/// The record of a configuration that the HDF5 snapshots keep in
+/// `/Parameters`: every key of the `resolved` configuration (defaults
+/// included), each with its value as `given` where the user's document set
+/// it (`resolution = 16` stays `16`, not the resolved `16.0`), written as
+/// in a parameter file: strings without quotes, everything else in TOML
+/// (`"gsph"` as `gsph`, `[1.0, 0.0]` as `[1.0, 0.0]`).
+pub fn parameter_record(
+    resolved: &toml::Table,
+    given: Option<&toml::Table>,
+) -> Vec<(String, String)> {
+    let given: std::collections::HashMap<String, toml::Value> = given
+        .map(|g| flatten_parameters(g).into_iter().collect())
+        .unwrap_or_default();
+    flatten_parameters(resolved)
+        .into_iter()
+        .map(|(key, value)| {
+            let value = given.get(&key).unwrap_or(&value);
+            let text = match value {
+                toml::Value::String(s) => s.clone(),
+                other => other.to_string(),
+            };
+            (key, text)
+        })
+        .collect()
 }
 
 /// `snapshot_NNNN.vtu`: a VTK XML unstructured grid (ASCII) for ParaView and
@@ -414,5 +330,34 @@ impl DiagnosticsWriter {
     /// Writes every row so far.
     pub fn flush(&self) -> io::Result<()> {
         write_atomically(&self.path, |out| out.write_all(self.text.as_bytes()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_parameter_record_keeps_given_values_and_every_resolved_key() {
+        let given: toml::Table = "[problem]\nresolution = 16\nkind = \"sedov\"\n"
+            .parse()
+            .unwrap();
+        let resolved: toml::Table =
+            "[problem]\nresolution = 16.0\nkind = \"sedov\"\npressure = 1e-6\n[output]\nformats = [\"csv\"]\n"
+                .parse()
+                .unwrap();
+        let record = parameter_record(&resolved, Some(&given));
+        let get = |k: &str| {
+            record
+                .iter()
+                .find(|(key, _)| key == k)
+                .map(|(_, v)| v.as_str())
+        };
+        assert_eq!(get("problem.resolution"), Some("16"));
+        assert_eq!(get("problem.kind"), Some("sedov"));
+        // A default, not given: as the resolved configuration writes it.
+        assert_eq!(get("problem.pressure"), Some("0.000001"));
+        assert_eq!(get("output.formats"), Some("[\"csv\"]"));
+        assert_eq!(record.len(), 4);
     }
 }

@@ -188,13 +188,23 @@ impl SnapshotTable {
             .dataset("PartType0/ParticleIDs")
             .and_then(|d| d.read_u64())
             .map_err(format)?;
-        let (x, v) = (f64s("Coordinates")?, f64s("Velocities")?);
+        let (mut x, v) = (f64s("Coordinates")?, f64s("Velocities")?);
+        // Back from SWIFT's frame, [0, BoxSize), to the problem's.
+        let header = file
+            .group("Header")
+            .and_then(|g| g.attrs())
+            .map_err(format)?;
+        if let Some(hdf5_pure::AttrValue::F64Array(shift)) = header.get("Shift") {
+            for (k, c) in x.iter_mut().enumerate() {
+                *c -= shift.get(k % 3).copied().unwrap_or(0.0);
+            }
+        }
         let scalars = [
             "Masses",
-            "Density",
-            "InternalEnergy",
-            "Pressure",
-            "SmoothingLength",
+            "Densities",
+            "InternalEnergies",
+            "Pressures",
+            "SmoothingLengths",
         ]
         .map(f64s);
         let scalars: Vec<Vec<f64>> = scalars.into_iter().collect::<Result<_, _>>()?;

@@ -52,6 +52,9 @@ pub struct Checkpoint<const D: usize> {
     pub diagnostics: String,
     /// The resolved configuration of the run (`config.toml`).
     pub config: String,
+    /// The configuration document as the user gave it (what the snapshots
+    /// record in `/Parameters`), so that a restart writes the same.
+    pub given: String,
 }
 
 /// Why a checkpoint could not be read.
@@ -211,6 +214,7 @@ impl<const D: usize> Checkpoint<D> {
         w.f64s(&lists.built_radii);
         w.text(&self.diagnostics);
         w.text(&self.config);
+        w.text(&self.given);
         let hash = fnv1a(&w.0);
         w.u64(hash);
         w.0
@@ -308,6 +312,7 @@ impl<const D: usize> Checkpoint<D> {
         };
         let diagnostics = r.text()?;
         let config = r.text()?;
+        let given = r.text()?;
         if r.at != body.len() {
             return Err("trailing bytes".into());
         }
@@ -322,6 +327,7 @@ impl<const D: usize> Checkpoint<D> {
             initial,
             diagnostics,
             config,
+            given,
         })
     }
 
@@ -428,6 +434,7 @@ mod tests {
             initial: DiagnosticsRow::of(0, 0.0, 0.0, &p),
             diagnostics: "step,time\n0,0e0\n".into(),
             config: "[problem]\n".into(),
+            given: "[problem]\nresolution = 16\n".into(),
             particles: p,
         }
     }

@@ -6,9 +6,9 @@ use crate::simulation::{Integrator, SimError, Simulation, SimulationParameters};
 use sph_core::{IdealGas, unit_ball_volume};
 use sph_io::{
     CflLengthConfig, ConductionSignalConfig, Config, DiagnosticsRow, DiagnosticsWriter, Format,
-    ProblemKind, SmoothingLengthMode, SnapshotInfo, ViscosityKind, ViscositySwitchConfig,
-    flatten_parameters, write_atomically, write_csv_snapshot, write_hdf5_snapshot,
-    write_vtu_snapshot,
+    MetaValue, ProblemKind, SmoothingLengthMode, SnapshotInfo, ViscosityKind,
+    ViscositySwitchConfig, flatten_parameters, parameter_record, write_atomically,
+    write_csv_snapshot, write_hdf5_snapshot, write_vtu_snapshot,
 };
 use sph_kernels::{Kernel, KernelVisitor};
 use sph_physics::conduction::{ConductionSignal, Price2008Conduction};
@@ -476,6 +476,122 @@ pub fn problem(config: &Config) -> Problem {
     }
 }
 
+/// Everything an HDF5 snapshot of a run records besides the particles and
+/// the time (see [`sph_io::write_hdf5_snapshot`]).
+struct SnapshotTemplate(SnapshotInfo);
+
+impl SnapshotTemplate {
+    /// The record of a run: its box in SWIFT's frame, `/HydroScheme` and
+    /// `/Parameters` (from the `resolved` configuration and the document as
+    /// `given`, TOML text).
+    fn new<const D: usize, K: Kernel>(
+        config: &Config,
+        resolved: &str,
+        given: &str,
+        domain: sph_core::Domain<D>,
+    ) -> Self {
+        let resolved: toml::Table = resolved.parse().expect("the resolved TOML parses");
+        let given: Option<toml::Table> = given.parse().ok();
+        let (lower, size) = (domain.lower(), domain.size());
+        let (box_size, shift) = SnapshotInfo::frame(&lower.0, &size.0);
+        let periodic = core::array::from_fn(|a| a >= D || domain.is_periodic(a));
+        Self(SnapshotInfo {
+            time: 0.0,
+            run_name: config.problem.kind.name().to_owned(),
+            box_size,
+            shift,
+            periodic,
+            hydro_scheme: hydro_scheme_record::<D, K>(config, &resolved),
+            parameters: parameter_record(&resolved, given.as_ref()),
+        })
+    }
+
+    /// The record at time `t`.
+    fn at(&self, t: f64) -> SnapshotInfo {
+        SnapshotInfo {
+            time: t,
+            ..self.0.clone()
+        }
+    }
+}
+
+/// `/HydroScheme` of a snapshot: SWIFT's names for what SWIFT also records
+/// (the scheme, the kernel and its neighbour number, `eta`, the `h`
+/// tolerance, gamma, the CFL number, the viscosity's and conduction's
+/// coefficients), the kernel's support in units of `h`, then every
+/// `scheme.*` key of the resolved configuration as it stands there.
+fn hydro_scheme_record<const D: usize, K: Kernel>(
+    config: &Config,
+    resolved: &toml::Table,
+) -> Vec<(String, MetaValue)> {
+    let eta = config.eta();
+    let neighbours = match config.scheme.neighbours {
+        Some(n) => n as f64,
+        None => unit_ball_volume::<D>() * (K::SUPPORT * eta).powi(D as i32),
+    };
+    let mut record = vec![
+        (
+            "Scheme".to_owned(),
+            MetaValue::Text(config.scheme.kind.clone()),
+        ),
+        (
+            "Kernel function".to_owned(),
+            MetaValue::Text(config.scheme.kernel.clone()),
+        ),
+        (
+            "Kernel support in units of h".to_owned(),
+            MetaValue::Number(K::SUPPORT),
+        ),
+        ("Kernel eta".to_owned(), MetaValue::Number(eta)),
+        (
+            "Kernel target N_ngb".to_owned(),
+            MetaValue::Number(neighbours),
+        ),
+        (
+            "Smoothing length tolerance".to_owned(),
+            MetaValue::Number(config.scheme.h_tolerance),
+        ),
+        (
+            "Adiabatic index".to_owned(),
+            MetaValue::Number(config.eos.gamma),
+        ),
+        (
+            "CFL parameter".to_owned(),
+            MetaValue::Number(config.time.cfl),
+        ),
+    ];
+    let dissipation = dissipation(config);
+    let coefficients = match dissipation.viscosity {
+        ArtificialViscosity::None => None,
+        ArtificialViscosity::Monaghan1988(v) => Some((v.alpha, v.beta)),
+        ArtificialViscosity::Monaghan1997(v) => Some((v.alpha, v.beta)),
+    };
+    if let Some((alpha, beta)) = coefficients {
+        record.push(("Viscosity alpha".to_owned(), MetaValue::Number(alpha)));
+        record.push(("Viscosity beta".to_owned(), MetaValue::Number(beta)));
+    }
+    if let Some(c) = dissipation.conduction {
+        record.push(("Conduction alpha".to_owned(), MetaValue::Number(c.alpha)));
+    }
+    for (key, value) in flatten_parameters(resolved) {
+        if !key.starts_with("scheme.") {
+            continue;
+        }
+        let value = match value {
+            toml::Value::String(s) => MetaValue::Text(s),
+            toml::Value::Float(v) => MetaValue::Number(v),
+            toml::Value::Integer(v) => match i32::try_from(v) {
+                Ok(v) => MetaValue::Integer(v),
+                Err(_) => MetaValue::Number(v as f64),
+            },
+            toml::Value::Boolean(b) => MetaValue::Integer(i32::from(b)),
+            other => MetaValue::Text(other.to_string()),
+        };
+        record.push((key, value));
+    }
+    record
+}
+
 fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
     kernel: K,
     scheme: S,
@@ -493,8 +609,29 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
     let resolved = toml::to_string(&config.resolved()).expect("a configuration serialises");
     let t_end = config.time.t_end;
     let every = config.output.every;
-    let snapshot_parameters =
-        flatten_parameters(&resolved.parse().expect("the resolved TOML parses"));
+    // A restart continues from the newest checkpoint, which also keeps the
+    // document as the user gave it (for the snapshots' `/Parameters`).
+    let checkpoint = if resume {
+        let (path, c) =
+            Checkpoint::<D>::newest(out_dir).map_err(|e| RunError::Restart(e.to_string()))?;
+        Some((path, c))
+    } else {
+        None
+    };
+    let given = match &checkpoint {
+        Some((_, c)) => c.given.clone(),
+        None => config
+            .given
+            .as_ref()
+            .map(|g| toml::to_string(g).expect("a TOML table serialises"))
+            .unwrap_or_default(),
+    };
+    let snapshot_info = SnapshotTemplate::new::<D, K>(
+        config,
+        &resolved,
+        &given,
+        problem.domain::<D>(config.eta(), K::SUPPORT)?,
+    );
     let write_snapshot = |sim: &Simulation<D, K, S>, index: usize, observer: &mut dyn Observer| {
         let mut last = None;
         for format in &config.output.formats {
@@ -506,13 +643,7 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
             let path = out_dir.join(format!("snapshot_{index:04}.{extension}"));
             let written = match format {
                 Format::Hdf5 => {
-                    let size = sim.domain.size();
-                    let info = SnapshotInfo {
-                        time: sim.time,
-                        box_size: core::array::from_fn(|a| if a < D { size[a] } else { 0.0 }),
-                        parameters: snapshot_parameters.clone(),
-                    };
-                    write_hdf5_snapshot(&path, &sim.particles, &info)
+                    write_hdf5_snapshot(&path, &sim.particles, &snapshot_info.at(sim.time))
                 }
                 Format::Csv => write_csv_snapshot(&path, &sim.particles),
                 Format::Vtu => write_vtu_snapshot(&path, &sim.particles, sim.time),
@@ -525,70 +656,69 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
     };
     let diagnostics_path = out_dir.join("diagnostics.csv");
     let measures_path = out_dir.join("measures.csv");
-    let (mut sim, first, mut diagnostics, mut snapshot_index, mut next_output) = if resume {
-        let (path, c) =
-            Checkpoint::<D>::newest(out_dir).map_err(|e| RunError::Restart(e.to_string()))?;
-        if c.config != resolved {
-            return Err(RunError::Restart(format!(
-                "{} was written with another configuration than {}",
-                path.display(),
-                out_dir.join("config.toml").display()
-            )));
-        }
-        // The box and the count from the layout alone: no particles are made.
-        let domain = problem.domain::<D>(config.eta(), K::SUPPORT)?;
-        let count = problem.particle_count::<D>(config.eta(), K::SUPPORT)?;
-        if c.particles.len() != count || c.cfl_time.len() != c.particles.len() {
-            return Err(RunError::Restart(format!(
-                "{} holds {} particles; the configuration gives {}",
-                path.display(),
-                c.particles.len(),
-                count
-            )));
-        }
-        let mut sim = Simulation::resume(
-            kernel,
-            scheme,
-            c.particles,
-            domain,
-            parameters,
-            c.cfl_time,
-            c.time,
-            c.step,
-        );
-        sim.restore_lists(c.lists)
-            .map_err(|e| RunError::Restart(format!("{}: {e}", path.display())))?;
-        observer.resumed(&path, c.step, c.time);
-        // Rows written after the checkpoint are written again.
-        truncate_measures(&measures_path, c.time).map_err(io_error(&measures_path))?;
-        let diagnostics = DiagnosticsWriter::resume(&diagnostics_path, c.diagnostics);
-        (
-            sim,
-            c.initial,
-            diagnostics,
-            c.snapshot_index as usize,
-            c.next_output,
-        )
-    } else {
-        let config_path = out_dir.join("config.toml");
-        write_atomically(&config_path, |f| f.write_all(resolved.as_bytes()))
-            .map_err(io_error(&config_path))?;
-        let _ = std::fs::remove_file(&measures_path);
-        let ic = problem.build::<D>(&parameters.eos, config.eta(), K::SUPPORT)?;
-        let sim = Simulation::new(kernel, scheme, ic.particles, ic.domain, parameters)
-            .map_err(RunError::Initial)?;
-        let mut diagnostics = DiagnosticsWriter::new(&diagnostics_path);
-        let first = DiagnosticsRow::of(0, 0.0, 0.0, &sim.particles);
-        diagnostics.push(&first);
-        write_snapshot(&sim, 0, observer)?;
-        (
-            sim,
-            first,
-            diagnostics,
-            1,
-            every.map_or(t_end, |e| e.min(t_end)),
-        )
-    };
+    let (mut sim, first, mut diagnostics, mut snapshot_index, mut next_output) =
+        if let Some((path, c)) = checkpoint {
+            if c.config != resolved {
+                return Err(RunError::Restart(format!(
+                    "{} was written with another configuration than {}",
+                    path.display(),
+                    out_dir.join("config.toml").display()
+                )));
+            }
+            // The box and the count from the layout alone: no particles are made.
+            let domain = problem.domain::<D>(config.eta(), K::SUPPORT)?;
+            let count = problem.particle_count::<D>(config.eta(), K::SUPPORT)?;
+            if c.particles.len() != count || c.cfl_time.len() != c.particles.len() {
+                return Err(RunError::Restart(format!(
+                    "{} holds {} particles; the configuration gives {}",
+                    path.display(),
+                    c.particles.len(),
+                    count
+                )));
+            }
+            let mut sim = Simulation::resume(
+                kernel,
+                scheme,
+                c.particles,
+                domain,
+                parameters,
+                c.cfl_time,
+                c.time,
+                c.step,
+            );
+            sim.restore_lists(c.lists)
+                .map_err(|e| RunError::Restart(format!("{}: {e}", path.display())))?;
+            observer.resumed(&path, c.step, c.time);
+            // Rows written after the checkpoint are written again.
+            truncate_measures(&measures_path, c.time).map_err(io_error(&measures_path))?;
+            let diagnostics = DiagnosticsWriter::resume(&diagnostics_path, c.diagnostics);
+            (
+                sim,
+                c.initial,
+                diagnostics,
+                c.snapshot_index as usize,
+                c.next_output,
+            )
+        } else {
+            let config_path = out_dir.join("config.toml");
+            write_atomically(&config_path, |f| f.write_all(resolved.as_bytes()))
+                .map_err(io_error(&config_path))?;
+            let _ = std::fs::remove_file(&measures_path);
+            let ic = problem.build::<D>(&parameters.eos, config.eta(), K::SUPPORT)?;
+            let sim = Simulation::new(kernel, scheme, ic.particles, ic.domain, parameters)
+                .map_err(RunError::Initial)?;
+            let mut diagnostics = DiagnosticsWriter::new(&diagnostics_path);
+            let first = DiagnosticsRow::of(0, 0.0, 0.0, &sim.particles);
+            diagnostics.push(&first);
+            write_snapshot(&sim, 0, observer)?;
+            (
+                sim,
+                first,
+                diagnostics,
+                1,
+                every.map_or(t_end, |e| e.min(t_end)),
+            )
+        };
     observer.started(sim.particles.len(), D);
     let checkpoint_every = config.output.checkpoint_every;
     let mut last_checkpoint = Instant::now();
@@ -607,6 +737,7 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
             initial: first,
             diagnostics: diagnostics.text().to_owned(),
             config: resolved.clone(),
+            given: given.clone(),
         };
         checkpoint.write(out_dir).map_err(io_error(out_dir))
     };

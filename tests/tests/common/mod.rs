@@ -15,7 +15,7 @@ pub(crate) fn config<S: AsRef<str>>(problem: &str, sets: &[S]) -> Config {
 
 /// A fresh output directory for this test process, named after the run.
 pub(crate) fn out_dir(name: &str) -> PathBuf {
-    let name = name.replace(['=', '.', '"', '{', '}', ',', ' '], "_");
+    let name = name.replace(['=', '.', '"', '{', '}', '[', ']', ',', ' '], "_");
     let dir = std::env::temp_dir().join(format!("sph-tests-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     dir
