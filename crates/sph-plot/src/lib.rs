@@ -51,9 +51,94 @@ pub enum PlotError {
         /// The last index there is.
         last: usize,
     },
+    /// Runs of different problems were given to overlay.
+    #[error(
+        "runs of different problems cannot share axes: {first} has {key} = {a}, {other} has {b}; \
+         plot them separately"
+    )]
+    DifferentProblems {
+        /// The first run's directory.
+        first: PathBuf,
+        /// The run that differs.
+        other: PathBuf,
+        /// The first key that differs.
+        key: String,
+        /// Its value in the first run.
+        a: String,
+        /// Its value in the other.
+        b: String,
+    },
     /// plotters failed.
     #[error("drawing failed: {0}")]
     Draw(String),
+}
+
+/// The legend labels of runs overlaid on one plot, after checking that
+/// they are runs of one problem.
+///
+/// Runs of one problem agree on every `problem.*` key but the resolution,
+/// and on the dimension; otherwise [`PlotError::DifferentProblems`] names
+/// the first key that differs. Each run is labelled by the keys of its
+/// resolved configuration that differ between the runs (outside `output.*`),
+/// as `key value` with the section left out (`kind gsph, resolution 400`;
+/// keys that only some runs have, such as the gsph table, follow from
+/// another and are left out); runs that differ in nothing are numbered.
+pub fn overlay_labels(runs: &[(&Path, &Config)]) -> Result<Vec<String>, PlotError> {
+    let flat: Vec<Vec<(String, String)>> = runs
+        .iter()
+        .map(|(_, c)| {
+            let table = toml::Table::try_from(c.resolved()).expect("a configuration serialises");
+            sph_io::parameter_record(&table, None)
+        })
+        .collect();
+    let value = |k: usize, key: &str| -> Option<String> {
+        flat[k]
+            .iter()
+            .find(|(name, _)| name == key)
+            .map(|(_, v)| v.clone())
+    };
+    let shown = |v: Option<String>| v.unwrap_or_else(|| "(not set)".to_owned());
+    let mut keys: Vec<String> = flat.iter().flatten().map(|(k, _)| k.clone()).collect();
+    keys.sort();
+    keys.dedup();
+    for key in &keys {
+        let same_problem = key.starts_with("problem.") && key != "problem.resolution";
+        if !same_problem {
+            continue;
+        }
+        if let Some(k) = (1..runs.len()).find(|&k| value(k, key) != value(0, key)) {
+            return Err(PlotError::DifferentProblems {
+                first: runs[0].0.to_owned(),
+                other: runs[k].0.to_owned(),
+                key: key.clone(),
+                a: shown(value(0, key)),
+                b: shown(value(k, key)),
+            });
+        }
+    }
+    // Keys that some run lacks follow from one that differs (the gsph
+    // table from `scheme.kind`), so only keys of every run are shown.
+    let differing: Vec<&String> = keys
+        .iter()
+        .filter(|key| !key.starts_with("output."))
+        .filter(|key| (0..runs.len()).all(|k| value(k, key).is_some()))
+        .filter(|key| (1..runs.len()).any(|k| value(k, key) != value(0, key)))
+        .collect();
+    Ok((0..runs.len())
+        .map(|k| {
+            if differing.is_empty() {
+                return format!("run {}", k + 1);
+            }
+            differing
+                .iter()
+                .map(|key| {
+                    let short = key.split_once('.').map_or(key.as_str(), |(_, rest)| rest);
+                    format!("{short} {}", shown(value(k, key)))
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
+        .collect())
 }
 
 fn draw_error(e: impl std::fmt::Display) -> PlotError {
@@ -653,7 +738,48 @@ pub fn plot_convergence(
 
 #[cfg(test)]
 mod tests {
-    use super::short;
+    use super::*;
+
+    fn sod(sets: &[&str]) -> Config {
+        let mut doc: toml::Table = sph_io::presets::preset("sod")
+            .unwrap()
+            .toml
+            .parse()
+            .unwrap();
+        for s in sets {
+            sph_io::apply_override(&mut doc, s).unwrap();
+        }
+        parse_config(&toml::to_string(&doc).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn overlaid_runs_are_labelled_by_what_differs() {
+        let (a, b) = (
+            sod(&[]),
+            sod(&["scheme.kind=\"gsph\"", "problem.resolution=200"]),
+        );
+        let (pa, pb) = (Path::new("a"), Path::new("b"));
+        let labels = overlay_labels(&[(pa, &a), (pb, &b)]).unwrap();
+        // (gsph's default integrator is the notes' one: a difference too.)
+        assert_eq!(
+            labels,
+            [
+                "resolution 400.0, kind sph, integrator leapfrog",
+                "resolution 200.0, kind gsph, integrator notes"
+            ]
+        );
+        assert_eq!(
+            overlay_labels(&[(pa, &a), (pb, &a)]).unwrap(),
+            ["run 1", "run 2"]
+        );
+    }
+
+    #[test]
+    fn runs_of_different_problems_are_not_overlaid() {
+        let (a, b) = (sod(&[]), sod(&["problem.left.p=2"]));
+        let e = overlay_labels(&[(Path::new("a"), &a), (Path::new("b"), &b)]).unwrap_err();
+        assert!(e.to_string().contains("problem.left.p"), "{e}");
+    }
 
     #[test]
     fn times_are_printed_short() {

@@ -75,7 +75,9 @@ enum Command {
         /// The snapshot index (default: the last).
         #[arg(long)]
         snapshot: Option<usize>,
-        /// Legend labels, one per directory (default: each scheme's name).
+        /// Legend labels, one per directory (default: what differs between
+        /// the runs' configurations, e.g. `kind gsph`; runs of different
+        /// problems are refused).
         #[arg(long = "label")]
         labels: Vec<String>,
         /// The PNG to write (default: FIRST_DIR/plot_NNNN.png).
@@ -189,12 +191,24 @@ fn plot(
         });
     }
     let mut runs = Vec::new();
-    for (k, dir) in dirs.iter().enumerate() {
-        let mut run = sph_plot::RunSnapshot::load(dir, snapshot, "").map_err(bad)?;
-        run.label = labels.get(k).cloned().unwrap_or_else(|| {
-            format!("{} ({})", run.config.scheme.kind, run.config.scheme.kernel)
-        });
-        runs.push(run);
+    for dir in dirs {
+        runs.push(sph_plot::RunSnapshot::load(dir, snapshot, "").map_err(bad)?);
+    }
+    let configs: Vec<(&Path, &Config)> = dirs
+        .iter()
+        .zip(&runs)
+        .map(|(d, r)| (d.as_path(), &r.config))
+        .collect();
+    let mut defaults = sph_plot::overlay_labels(&configs).map_err(bad)?;
+    if runs.len() == 1 {
+        let c = &runs[0].config;
+        defaults = vec![format!("{} ({})", c.scheme.kind, c.scheme.kernel)];
+    }
+    for (k, run) in runs.iter_mut().enumerate() {
+        run.label = labels
+            .get(k)
+            .cloned()
+            .unwrap_or_else(|| defaults[k].clone());
     }
     let out = out.unwrap_or_else(|| dirs[0].join(format!("plot_{:04}.png", runs[0].index)));
     if runs.len() == 1 && runs[0].config.problem.dimension >= 2 {

@@ -187,6 +187,37 @@ fn bad_input_exits_with_status_2_and_names_the_key() {
     assert_bad_input(&["frobnicate"], "frobnicate");
 }
 
+/// Input refused before it costs anything: a run that cannot fit in memory
+/// (it used to abort in the allocator, status 134), one too coarse for its
+/// measures (it used to run 26 particles and print NaN with status 0), and
+/// an output directory that is a file.
+#[test]
+fn input_that_cannot_run_or_be_measured_is_refused_up_front() {
+    assert_bad_input(
+        &["run", "sod", "--set", "problem.resolution=1e9"],
+        "problem.resolution",
+    );
+    assert_bad_input(&["run", "sod", "--set", "problem.resolution=1e9"], "memory");
+    for (problem, resolution) in [("sod", "0.5"), ("noh", "1"), ("sedov", "4")] {
+        assert_bad_input(
+            &[
+                "run",
+                problem,
+                "--set",
+                &format!("problem.resolution={resolution}"),
+            ],
+            "too coarse to measure",
+        );
+    }
+    let file = temp("out-is-a-file");
+    std::fs::write(&file, "not a directory").unwrap();
+    assert_bad_input(
+        &["run", "sod", "--quiet", "--out", file.to_str().unwrap()],
+        "not a directory",
+    );
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "not a directory");
+}
+
 #[test]
 fn a_failed_run_exits_with_status_1_after_writing_its_state() {
     // Without viscosity at the largest Courant factor the blast's particles

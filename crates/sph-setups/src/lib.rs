@@ -95,6 +95,37 @@ pub(crate) fn positive(key: &'static str, value: f64) -> Result<(), SetupError> 
     }
 }
 
+/// The fewest particle spacings a measured region must span for its
+/// measure to mean something (and not be NaN for want of particles): a
+/// region narrower than about one kernel support holds a handful of
+/// particles whose values are all smoothed across its edges.
+pub(crate) const MIN_SPACINGS_MEASURED: f64 = 2.0;
+
+/// Refuses a `problem.resolution` that gives a measured region of `extent`
+/// fewer than [`MIN_SPACINGS_MEASURED`] spacings of `spacing`; `what` names
+/// the region. The smallest resolution that passes scales as `1/spacing`.
+pub(crate) fn measurable(
+    resolution: f64,
+    extent: f64,
+    spacing: f64,
+    what: &str,
+) -> Result<(), SetupError> {
+    let spacings = extent / spacing;
+    if spacings >= MIN_SPACINGS_MEASURED {
+        return Ok(());
+    }
+    let least = resolution * MIN_SPACINGS_MEASURED / spacings;
+    Err(SetupError::Invalid {
+        key: "problem.resolution",
+        value: resolution,
+        requirement: format!(
+            "too coarse to measure: {what} spans {spacings:.2} particle spacings, fewer than \
+             {MIN_SPACINGS_MEASURED}; take problem.resolution >= {:.3}",
+            least.max(resolution).ceil().max(1.0)
+        ),
+    })
+}
+
 /// `Ok(count)` for a count a machine can hold, before anything is
 /// allocated.
 pub(crate) fn count_limit(count: usize) -> Result<usize, SetupError> {

@@ -91,7 +91,7 @@ impl Noh {
         self.region(self.t_end) + self.speed * self.t_end + 4.0 * support / self.resolution
     }
 
-    fn check(&self) -> Result<(), SetupError> {
+    fn check<const D: usize>(&self) -> Result<(), SetupError> {
         for (key, value) in [
             ("problem.resolution", self.resolution),
             ("problem.density", self.density),
@@ -101,7 +101,17 @@ impl Noh {
         ] {
             crate::positive(key, value)?;
         }
-        Ok(())
+        // The post-shock gas, compressed to rho_2, is measured inside the
+        // shock (and its centre inside a quarter of it).
+        let dimension = D;
+        let rho_2 = self.exact_at(0.0, self.t_end, dimension).rho;
+        let spacing = (self.density / rho_2).powf(1.0 / dimension as f64) / self.resolution;
+        crate::measurable(
+            self.resolution,
+            0.25 * self.shock_speed() * self.t_end,
+            spacing,
+            "the central quarter of the shocked region at t_end",
+        )
     }
 
     /// The ball's lattice points, row by row along the last axis: for each
@@ -113,7 +123,7 @@ impl Noh {
         &self,
         support: f64,
     ) -> Result<impl Iterator<Item = (Vector<D>, std::ops::Range<usize>)>, SetupError> {
-        self.check()?;
+        self.check::<D>()?;
         let dx = 1.0 / self.resolution;
         let radius = self.radius(support);
         let cells = 2.0 * (radius / dx).ceil();
@@ -153,7 +163,7 @@ impl Noh {
 
     /// The box: open, the cube around the initial ball.
     pub fn domain<const D: usize>(&self, support: f64) -> Result<Domain<D>, SetupError> {
-        self.check()?;
+        self.check::<D>()?;
         let radius = self.radius(support);
         Ok(Domain::open(Vector::splat(-radius), Vector::splat(radius)).expect("radius > 0"))
     }

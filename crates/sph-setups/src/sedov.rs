@@ -86,6 +86,12 @@ impl Sedov {
                 ),
             });
         }
+        crate::measurable(
+            self.resolution,
+            radius,
+            1.0 / self.resolution,
+            "the blast's radius at t_end",
+        )?;
         Ok(lattice)
     }
 

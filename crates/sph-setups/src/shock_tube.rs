@@ -200,6 +200,12 @@ impl ShockTube {
         let layer = |dy: f64| dy.powi(D as i32 - 1);
         let dx_l = mass / (self.left.rho * layer(dy_left));
         let dx_r = mass / (self.right.rho * layer(dy_right));
+        crate::measurable(
+            self.resolution,
+            L1_REGION,
+            dx_l.max(dx_r),
+            "each half of |x| <= 0.45, where the L1 errors are measured,",
+        )?;
 
         // Along the tube: [-0.5, 0.5] plus the distance the waves of the
         // second interface (at x_min = x_max) travel into each side by t_end.

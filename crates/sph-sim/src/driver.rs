@@ -109,6 +109,26 @@ pub enum RunError {
     /// No usable checkpoint or configuration to restart from (exit status 2).
     #[error("cannot restart: {0}")]
     Restart(String),
+    /// The run would not fit in the memory this machine has (exit status 2).
+    #[error(
+        "problem.resolution = {resolution} gives {particles} particles, which need about {} of \
+         memory, more than the {} this machine has available; lower problem.resolution",
+        bytes_text(*needed), bytes_text(*available)
+    )]
+    Memory {
+        /// The resolution given.
+        resolution: f64,
+        /// The particles it gives.
+        particles: usize,
+        /// The estimated peak memory, bytes ([`memory_estimate`]).
+        needed: f64,
+        /// The memory available, bytes.
+        available: f64,
+    },
+    /// The output directory names something that is not a directory
+    /// (exit status 2).
+    #[error("--out/output.dir {}: exists and is not a directory; name a directory", .0.display())]
+    OutputNotDirectory(PathBuf),
     /// A file could not be written (exit status 1).
     #[error("cannot write {}: {source}", path.display())]
     Io {
@@ -125,9 +145,54 @@ impl RunError {
     pub fn is_bad_input(&self) -> bool {
         matches!(
             self,
-            RunError::Setup(_) | RunError::Initial(_) | RunError::Restart(_)
+            RunError::Setup(_)
+                | RunError::Initial(_)
+                | RunError::Restart(_)
+                | RunError::Memory { .. }
+                | RunError::OutputNotDirectory(_)
         )
     }
+}
+
+/// `1.5 GB`, `230 MB`.
+fn bytes_text(bytes: f64) -> String {
+    let (value, unit) = [(1e12, "TB"), (1e9, "GB"), (1e6, "MB"), (1e3, "kB")]
+        .into_iter()
+        .find(|&(scale, _)| bytes >= scale)
+        .map_or((bytes, "B"), |(scale, unit)| (bytes / scale, unit));
+    format!("{value:.3} {unit}")
+}
+
+/// The peak memory of a run of `particles` particles, in bytes: a model of
+/// the peak resident memory measured on this code (December 2026: sedov 3D
+/// at 32^3 and 48^3, gresho at 200^2 and 400^2, sod at 17,446 and 69,705
+/// particles; about 3.0, 0.95 and 0.55 kB per particle with the quintic
+/// spline at eta 1 and skin 0.1): 400 B of particle state and work arrays,
+/// plus 18 B per entry of the neighbour lists, which hold the neighbours
+/// inside the support enlarged by the Verlet skin, plus 20 MB for the
+/// program itself.
+pub(crate) fn memory_estimate(config: &Config, particles: usize) -> f64 {
+    let d = config.problem.dimension as i32;
+    let reach = config.kernel().support() * config.eta() * (1.0 + config.neighbours.skin);
+    let ball = match d {
+        1 => 2.0,
+        2 => std::f64::consts::PI,
+        _ => 4.0 / 3.0 * std::f64::consts::PI,
+    };
+    let entries = match config.scheme.neighbours {
+        Some(n) => n as f64 * (1.0 + config.neighbours.skin).powi(d),
+        None => ball * reach.powi(d),
+    };
+    20e6 + particles as f64 * (400.0 + 18.0 * entries)
+}
+
+/// The memory this machine has available for a new process, in bytes
+/// (`MemAvailable` of `/proc/meminfo`), if it says.
+fn available_memory() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024.0)
 }
 
 fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
@@ -179,7 +244,21 @@ pub fn check_input(config: &Config) -> Result<usize, RunError> {
             .and_then(|_| problem.particle_count::<3>(eta, zeta)),
         d => unreachable!("dimension {d} passed validation"),
     };
-    Ok(count?)
+    let count = count?;
+    // Refused before anything is allocated: a resolution that cannot fit
+    // would otherwise end in the allocator's abort.
+    let needed = memory_estimate(config, count);
+    if let Some(available) = available_memory()
+        && needed > available
+    {
+        return Err(RunError::Memory {
+            resolution: config.problem.resolution,
+            particles: count,
+            needed,
+            available,
+        });
+    }
+    Ok(count)
 }
 
 fn dispatch(
@@ -189,6 +268,9 @@ fn dispatch(
     resume: bool,
 ) -> Result<RunSummary, RunError> {
     check_input(config)?;
+    if out_dir.exists() && !out_dir.is_dir() {
+        return Err(RunError::OutputNotDirectory(out_dir.to_owned()));
+    }
     match config.problem.dimension {
         1 => run_in::<1>(config, out_dir, observer, resume),
         2 => run_in::<2>(config, out_dir, observer, resume),
