@@ -198,7 +198,7 @@ fn input_that_cannot_run_or_be_measured_is_refused_up_front() {
         "problem.resolution",
     );
     assert_bad_input(&["run", "sod", "--set", "problem.resolution=1e9"], "memory");
-    for (problem, resolution) in [("sod", "0.5"), ("noh", "1"), ("sedov", "4")] {
+    for (problem, resolution) in [("sod", "0.5"), ("noh", "1"), ("sedov", "2")] {
         assert_bad_input(
             &[
                 "run",
