@@ -125,11 +125,14 @@ impl HydrostaticSquare {
                 requirement: "must be a finite number > 1".into(),
             });
         }
-        let n = 4 * points_along(self.resolution / 4.0, 1.0);
+        // Saturating: an absurd resolution must give an error, not overflow.
+        let n = points_along(self.resolution / 4.0, 1.0).saturating_mul(4);
         let ratio = self.rho_inside / self.rho_outside;
         let n_inner = (((n / 2) as f64 * ratio.sqrt()).round() as usize).max(1);
         let inner = n_inner.saturating_mul(n_inner);
-        let outer = n.saturating_mul(n) - (n / 2).saturating_mul(n / 2);
+        let outer = n
+            .saturating_mul(n)
+            .saturating_sub((n / 2).saturating_mul(n / 2));
         crate::count_limit(inner.saturating_add(outer))?;
         Ok(Layout {
             n,
@@ -314,6 +317,20 @@ mod tests {
             p.density[i] = solution.density(x[0], x[1], t);
         }
         p.apply_eos(&eos());
+    }
+
+    #[test]
+    fn an_absurd_resolution_is_refused_not_overflowed() {
+        for resolution in [1e12, 1e300] {
+            let s = HydrostaticSquare {
+                resolution,
+                ..square()
+            };
+            assert!(matches!(
+                s.particle_count::<2>(),
+                Err(SetupError::TooManyParticles(_))
+            ));
+        }
     }
 
     #[test]
