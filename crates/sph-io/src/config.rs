@@ -1265,6 +1265,11 @@ mod tests {
         }
     }
 
+    /// The message with which Sod with `sets` is refused.
+    fn refused(sets: &[&str]) -> String {
+        sod_with(sets).unwrap_err().to_string()
+    }
+
     fn sod_with(sets: &[&str]) -> Result<Config, ConfigError> {
         let mut doc: toml::Table = crate::presets::preset("sod").unwrap().toml.parse().unwrap();
         for s in sets {
@@ -1299,7 +1304,7 @@ mod tests {
 
     #[test]
     fn each_problem_kind_takes_its_own_keys_only() {
-        let err = sod_with(&["problem.energy=2"]).unwrap_err().to_string();
+        let err = refused(&["problem.energy=2"]);
         assert!(
             err.contains("problem.energy") && err.contains("shock_tube") && err.contains("left"),
             "{err}"
@@ -1340,20 +1345,14 @@ mod tests {
 
     #[test]
     fn a_table_the_scheme_does_not_use_is_refused_by_name() {
-        let err = sod_with(&["scheme.kind=gsph", "scheme.viscosity.alpha=2"])
-            .unwrap_err()
-            .to_string();
+        let err = refused(&["scheme.kind=gsph", "scheme.viscosity.alpha=2"]);
         assert!(
             err.contains("scheme.viscosity.alpha") && err.contains("Riemann"),
             "{err}"
         );
-        let err = sod_with(&["scheme.kind=gsph", "scheme.conduction={}"])
-            .unwrap_err()
-            .to_string();
+        let err = refused(&["scheme.kind=gsph", "scheme.conduction={}"]);
         assert!(err.contains("scheme.conduction"), "{err}");
-        let err = sod_with(&["scheme.gsph.interface=shifted"])
-            .unwrap_err()
-            .to_string();
+        let err = refused(&["scheme.gsph.interface=shifted"]);
         assert!(
             err.contains("scheme.gsph") && err.contains("\"sph\""),
             "{err}"
@@ -1380,36 +1379,28 @@ mod tests {
             (Some(0.0), Some(1.5), Some(0.05))
         );
         assert_eq!(v.alpha, None);
-        let err = sod_with(&[
+        let err = refused(&[
             "scheme.viscosity.switch=morris_monaghan",
             "scheme.viscosity.alpha=1",
-        ])
-        .unwrap_err()
-        .to_string();
+        ]);
         assert!(
             err.contains("scheme.viscosity.alpha") && err.contains("alpha_max"),
             "{err}"
         );
-        let err = sod_with(&["scheme.viscosity.alpha_min=0.1"])
-            .unwrap_err()
-            .to_string();
+        let err = refused(&["scheme.viscosity.alpha_min=0.1"]);
         assert!(
             err.contains("scheme.viscosity.alpha_min") && err.contains("switch"),
             "{err}"
         );
-        let err = sod_with(&[
+        let err = refused(&[
             "scheme.viscosity.switch=morris_monaghan",
             "scheme.viscosity.alpha_min=2",
             "scheme.viscosity.alpha_max=1",
-        ])
-        .unwrap_err()
-        .to_string();
+        ]);
         assert!(err.contains("scheme.viscosity.alpha_max"), "{err}");
         let c = sod_with(&["scheme.conduction.signal=velocity"]).unwrap();
         assert_eq!(c.conduction().unwrap().alpha, Some(1.0));
-        let err = sod_with(&["scheme.conduction.alpha=-1"])
-            .unwrap_err()
-            .to_string();
+        let err = refused(&["scheme.conduction.alpha=-1"]);
         assert!(err.contains("scheme.conduction.alpha"), "{err}");
     }
 
@@ -1428,7 +1419,7 @@ mod tests {
             ("time.t_end=\"soon\"", "t_end"),
         ];
         for (set, expected) in cases {
-            let err = sod_with(&[set]).unwrap_err().to_string();
+            let err = refused(&[set]);
             assert!(err.contains(expected), "--set {set}: {err}");
         }
         assert!(matches!(

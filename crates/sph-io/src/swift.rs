@@ -9,7 +9,7 @@
 //! `g`, `s`; a value read back converts to itself exactly.
 
 use crate::output::{camel_case, id_order, write_atomically};
-use hdf5_pure::{AttrValue, FileBuilder, GroupBuilder};
+use hdf5_pure::{AttrValue, DatasetBuilder, FileBuilder, GroupBuilder};
 use sph_core::{Particles, UnitExponents};
 use std::io::{self, Write};
 use std::path::Path;
@@ -87,17 +87,13 @@ impl SnapshotInfo {
     }
 }
 
-/// One dataset's metadata: its dimensions and what it is.
-struct Meta {
-    unit: UnitExponents,
-    description: String,
-}
-
 /// SWIFT's per-dataset attributes: the unit exponents (the `a` and `h`
 /// exponents are 0, a run without cosmology), conversion factors of 1 (the
 /// code units are cgs), the description and the unit expression.
-fn dataset_attrs(set: &mut impl FnMut(&str, AttrValue), meta: &Meta) {
-    let u = meta.unit;
+fn dataset_attrs(ds: &mut DatasetBuilder, u: UnitExponents, description: &str) {
+    let mut set = |name: &str, value| {
+        ds.set_attr(name, value);
+    };
     for (name, exponent) in [
         ("U_M exponent", u.mass),
         ("U_L exponent", u.length),
@@ -115,10 +111,7 @@ fn dataset_attrs(set: &mut impl FnMut(&str, AttrValue), meta: &Meta) {
     ] {
         set(name, AttrValue::F64Array(vec![1.0]));
     }
-    set(
-        "Description",
-        AttrValue::AsciiString(meta.description.clone()),
-    );
+    set("Description", text(description));
     set(
         "Expression for physical CGS units",
         AttrValue::AsciiString(unit_expression(u)),
@@ -370,111 +363,80 @@ pub fn write_hdf5_snapshot<const D: usize>(
         .collect();
     let scalar = |v: &[f64]| -> Vec<f64> { order.iter().map(|&i| v[i]).collect() };
     let d = D as i8;
-    let meta = |m, l, t, description: &str| Meta {
-        unit: UnitExponents::new(m, l, t),
-        description: description.to_owned(),
-    };
+    let dims = UnitExponents::new;
     let mut gas = file.create_group("PartType0");
-    for (name, values, m) in [
+    for (name, values, (unit, description)) in [
         (
             "Coordinates",
             &coordinates,
-            meta(
-                0,
-                1,
-                0,
+            (
+                dims(0, 1, 0),
                 "Positions of the particles, shifted by Header/Shift into the box [0, BoxSize); the problem's frame is Coordinates - Shift",
             ),
         ),
         (
             "Velocities",
             &velocities,
-            meta(0, 1, -1, "Velocities of the particles"),
+            (dims(0, 1, -1), "Velocities of the particles"),
         ),
     ] {
         let ds = gas
             .create_dataset(name)
             .with_f64_data(values)
             .with_shape(&[n, 3]);
-        dataset_attrs(
-            &mut |k, v| {
-                ds.set_attr(k, v);
-            },
-            &m,
-        );
+        dataset_attrs(ds, unit, description);
     }
-    for (name, values, m) in [
+    for (name, values, (unit, description)) in [
         (
             "Masses",
             &particles.mass,
-            meta(1, 0, 0, "Masses of the particles"),
+            (dims(1, 0, 0), "Masses of the particles"),
         ),
         (
             "Densities",
             &particles.density,
-            meta(
-                1,
-                -d,
-                0,
+            (
+                dims(1, -d, 0),
                 "SPH densities (mass per length^D in D dimensions)",
             ),
         ),
         (
             "InternalEnergies",
             &particles.internal_energy,
-            meta(0, 2, -2, "Specific internal energies u"),
+            (dims(0, 2, -2), "Specific internal energies u"),
         ),
         (
             "Pressures",
             &particles.pressure,
-            meta(
-                1,
-                2 - d,
-                -2,
+            (
+                dims(1, 2 - d, -2),
                 "Pressures (energy per length^D in D dimensions)",
             ),
         ),
         (
             "SmoothingLengths",
             &particles.smoothing_length,
-            meta(
-                0,
-                1,
-                0,
+            (
+                dims(0, 1, 0),
                 "Smoothing lengths h; the kernel's support radius is h times HydroScheme/Kernel support in units of h",
             ),
         ),
     ] {
         let ds = gas.create_dataset(name).with_f64_data(&scalar(values));
-        dataset_attrs(
-            &mut |k, v| {
-                ds.set_attr(k, v);
-            },
-            &m,
-        );
+        dataset_attrs(ds, unit, description);
     }
     for field in particles.extra.iter() {
         let ds = gas
             .create_dataset(&camel_case(&field.name))
             .with_f64_data(&scalar(&field.values));
-        let m = Meta {
-            unit: field.unit,
-            description: field.description.clone(),
-        };
-        dataset_attrs(
-            &mut |k, v| {
-                ds.set_attr(k, v);
-            },
-            &m,
-        );
+        dataset_attrs(ds, field.unit, &field.description);
     }
     let ids: Vec<u64> = order.iter().map(|&i| particles.id[i]).collect();
     let ds = gas.create_dataset("ParticleIDs").with_u64_data(&ids);
     dataset_attrs(
-        &mut |k, v| {
-            ds.set_attr(k, v);
-        },
-        &meta(0, 0, 0, "Unique identifiers of the particles"),
+        ds,
+        UnitExponents::NONE,
+        "Unique identifiers of the particles",
     );
     file.add_group(gas.finish());
 

@@ -163,6 +163,17 @@ fn bytes_text(bytes: f64) -> String {
     format!("{value:.3} {unit}")
 }
 
+/// The mean number of neighbours inside a particle's support in `D`
+/// dimensions: `scheme.neighbours` where it is fixed, else
+/// `V_D (zeta eta)^D` for the kernel's support `zeta` (the number of lattice
+/// points in the support ball).
+fn expected_neighbours<const D: usize>(config: &Config) -> f64 {
+    match config.scheme.neighbours {
+        Some(n) => n as f64,
+        None => unit_ball_volume::<D>() * (config.kernel().support() * config.eta()).powi(D as i32),
+    }
+}
+
 /// The peak memory of a run of `particles` particles, in bytes: a model of
 /// the peak resident memory measured on this code (December 2026: sedov 3D
 /// at 32^3 and 48^3, gresho at 200^2 and 400^2, sod at 17,446 and 69,705
@@ -172,17 +183,13 @@ fn bytes_text(bytes: f64) -> String {
 /// inside the support enlarged by the Verlet skin, plus 20 MB for the
 /// program itself.
 pub(crate) fn memory_estimate(config: &Config, particles: usize) -> f64 {
-    let d = config.problem.dimension as i32;
-    let reach = config.kernel().support() * config.eta() * (1.0 + config.neighbours.skin);
-    let ball = match d {
-        1 => 2.0,
-        2 => std::f64::consts::PI,
-        _ => 4.0 / 3.0 * std::f64::consts::PI,
+    let d = config.problem.dimension;
+    let neighbours = match d {
+        1 => expected_neighbours::<1>(config),
+        2 => expected_neighbours::<2>(config),
+        _ => expected_neighbours::<3>(config),
     };
-    let entries = match config.scheme.neighbours {
-        Some(n) => n as f64 * (1.0 + config.neighbours.skin).powi(d),
-        None => ball * reach.powi(d),
-    };
+    let entries = neighbours * (1.0 + config.neighbours.skin).powi(d as i32);
     20e6 + particles as f64 * (400.0 + 18.0 * entries)
 }
 
@@ -420,11 +427,7 @@ pub fn simulation_parameters<const D: usize>(config: &Config) -> SimulationParam
     let smoothing_length = match config.scheme.smoothing_length {
         SmoothingLengthMode::Density => SmoothingLength::FromDensity { eta },
         SmoothingLengthMode::Neighbours => SmoothingLength::FixedNeighbours {
-            count: config.scheme.neighbours.unwrap_or_else(|| {
-                // The mean number inside the support at this eta.
-                (unit_ball_volume::<D>() * (config.kernel().support() * eta).powi(D as i32)).round()
-                    as usize
-            }),
+            count: expected_neighbours::<D>(config).round() as usize,
         },
     };
     SimulationParameters {
@@ -607,10 +610,7 @@ fn hydro_scheme_record<const D: usize, K: Kernel>(
     resolved: &toml::Table,
 ) -> Vec<(String, MetaValue)> {
     let eta = config.eta();
-    let neighbours = match config.scheme.neighbours {
-        Some(n) => n as f64,
-        None => unit_ball_volume::<D>() * (K::SUPPORT * eta).powi(D as i32),
-    };
+    let neighbours = expected_neighbours::<D>(config);
     let mut record = vec![
         (
             "Scheme".to_owned(),
@@ -708,12 +708,9 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
             .map(|g| toml::to_string(g).expect("a TOML table serialises"))
             .unwrap_or_default(),
     };
-    let snapshot_info = SnapshotTemplate::new::<D, K>(
-        config,
-        &resolved,
-        &given,
-        problem.domain::<D>(config.eta(), K::SUPPORT)?,
-    );
+    // The box from the layout alone: no particles are made.
+    let domain = problem.domain::<D>(config.eta(), K::SUPPORT)?;
+    let snapshot_info = SnapshotTemplate::new::<D, K>(config, &resolved, &given, domain);
     let write_snapshot = |sim: &Simulation<D, K, S>, index: usize, observer: &mut dyn Observer| {
         let mut last = None;
         for format in &config.output.formats {
@@ -747,8 +744,6 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
                     out_dir.join("config.toml").display()
                 )));
             }
-            // The box and the count from the layout alone: no particles are made.
-            let domain = problem.domain::<D>(config.eta(), K::SUPPORT)?;
             let count = problem.particle_count::<D>(config.eta(), K::SUPPORT)?;
             if c.particles.len() != count || c.cfl_time.len() != c.particles.len() {
                 return Err(RunError::Restart(format!(
