@@ -2,7 +2,8 @@
 //!
 //! - `test-suite`: every check CI runs: formatting, clippy with warnings as
 //!   errors, and every test of the workspace.
-//! - `bench`: the criterion benchmarks.
+//! - `bench`: the end-to-end throughput benchmark and the criterion
+//!   benchmarks.
 //! - `validate`: the validation suite (`crates/sph-validate`), release build.
 
 mod bench;
@@ -18,7 +19,13 @@ cargo xtask <command>
 commands:
   test-suite                      format check, clippy -D warnings, all tests,
                                   the benchmarks' correctness checks
-  bench [--quick] [FILTER]        criterion benchmarks (--quick: short measurement)
+  bench [--quick]                 the throughput benchmark, then the criterion ones
+  bench throughput [OPTIONS]      particle-updates per second of whole 3D steps, per
+                                  scheme, size and thread count (--quick: N up to 1e5;
+                                  --problems, --schemes, --kernels, --sizes, --threads,
+                                  --steps, --markdown FILE)
+  bench criterion [--quick] [FILTER]
+                                  kernel, neighbour-search and pass benchmarks
   validate [--quick|--full] [--record]
                                   every scheme against exact solutions, with
                                   thresholds and a report (quick: in test-suite;

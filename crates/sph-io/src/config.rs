@@ -96,6 +96,9 @@ pub enum ProblemKind {
     /// Saitoh & Makino's (2013) hydrostatic square
     /// ([`sph_setups::HydrostaticSquare`]).
     HydrostaticSquare,
+    /// A uniform gas with a perturbed lattice and random velocities
+    /// ([`sph_setups::Uniform`]).
+    Uniform,
 }
 
 impl ProblemKind {
@@ -108,6 +111,7 @@ impl ProblemKind {
             ProblemKind::Noh => "noh",
             ProblemKind::Contact => "contact",
             ProblemKind::HydrostaticSquare => "hydrostatic_square",
+            ProblemKind::Uniform => "uniform",
         }
     }
 
@@ -123,6 +127,10 @@ impl ProblemKind {
             ProblemKind::HydrostaticSquare => {
                 (&[], &["rho_inside", "rho_outside", "pressure", "velocity"])
             }
+            ProblemKind::Uniform => (
+                &[],
+                &["density", "pressure", "jitter", "velocity_jitter", "seed"],
+            ),
         }
     }
 }
@@ -178,6 +186,18 @@ pub struct ProblemConfig {
     /// contact (it moves along x), `[vx, vy]` for the square; default 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocity: Option<Vec<f64>>,
+    /// `uniform`: the largest displacement of a lattice coordinate, in
+    /// lattice spacings, in `[0, 0.5)`; default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub jitter: Option<f64>,
+    /// `uniform`: the largest velocity component, in units of the sound
+    /// speed, `>= 0`; default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_jitter: Option<f64>,
+    /// `uniform`: the seed of the random displacements and velocities;
+    /// default 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
 }
 
 impl ProblemConfig {
@@ -190,10 +210,12 @@ impl ProblemConfig {
         self.density.unwrap_or(1.0)
     }
     /// `problem.pressure`, or its kind's default (1e-6 for the cold gas
-    /// of `sedov` and `noh`, 2.5 for `contact` and `hydrostatic_square`).
+    /// of `sedov` and `noh`, 2.5 for `contact` and `hydrostatic_square`, 1
+    /// for `uniform`).
     pub fn pressure(&self) -> f64 {
         self.pressure.unwrap_or(match self.kind {
             ProblemKind::Contact | ProblemKind::HydrostaticSquare => 2.5,
+            ProblemKind::Uniform => 1.0,
             _ => 1e-6,
         })
     }
@@ -228,6 +250,18 @@ impl ProblemConfig {
     pub fn speed(&self) -> f64 {
         self.speed.unwrap_or(1.0)
     }
+    /// `problem.jitter`, or its default (0).
+    pub fn jitter(&self) -> f64 {
+        self.jitter.unwrap_or(0.0)
+    }
+    /// `problem.velocity_jitter`, or its default (0).
+    pub fn velocity_jitter(&self) -> f64 {
+        self.velocity_jitter.unwrap_or(0.0)
+    }
+    /// `problem.seed`, or its default (1).
+    pub fn seed(&self) -> u64 {
+        self.seed.unwrap_or(1)
+    }
 
     /// The keys given, by name (`left`, `energy`, ...), of those that
     /// belong to one kind or another.
@@ -245,6 +279,9 @@ impl ProblemConfig {
             ("rho_inside", self.rho_inside.is_some()),
             ("rho_outside", self.rho_outside.is_some()),
             ("velocity", self.velocity.is_some()),
+            ("jitter", self.jitter.is_some()),
+            ("velocity_jitter", self.velocity_jitter.is_some()),
+            ("seed", self.seed.is_some()),
         ]
         .into_iter()
         .filter_map(|(k, given)| given.then_some(k))
@@ -982,6 +1019,11 @@ impl Config {
         }
         if optional.contains(&"velocity") {
             p.velocity = Some(self.problem.velocity(self.problem.velocity_components()));
+        }
+        if optional.contains(&"jitter") {
+            p.jitter = Some(self.problem.jitter());
+            p.velocity_jitter = Some(self.problem.velocity_jitter());
+            p.seed = Some(self.problem.seed());
         }
         c.scheme.eta = Some(self.eta());
         c.time.integrator = Some(self.integrator());

@@ -48,6 +48,11 @@ pub const PRESETS: &[Preset] = &[
         description: "Saitoh & Makino's square: rho 4 in 1, P 2.5, gamma 5/3, disph, t = 8 (2D)",
         toml: include_str!("presets/hydrostatic_square.toml"),
     },
+    Preset {
+        name: "uniform",
+        description: "uniform gas, perturbed lattice and velocities: the benchmark's problem, t = 0.1 (3D)",
+        toml: include_str!("presets/uniform.toml"),
+    },
 ];
 
 /// The preset of that name.

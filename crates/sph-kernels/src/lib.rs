@@ -136,6 +136,27 @@ pub trait Kernel: Copy + Default + Send + Sync + core::fmt::Debug + 'static {
         }
     }
 
+    /// `sigma_D / h^D`, the factor of `W(r, h) = sigma_D / h^D f_D(r/h)`.
+    #[inline(always)]
+    fn scale<const D: usize>(h: f64) -> f64 {
+        Self::normalisation::<D>() * inv_h_pow::<D>(1.0 / h)
+    }
+
+    /// `f_D(q)` and `D f_D(q) + q f_D'(q)` at `q = r/h` (both 0 for
+    /// `q >= zeta`): a neighbour's terms in
+    /// `sum_j m_j W(r_j, h) = sigma_D/h^D sum_j m_j f_D(q_j)` and
+    /// `sum_j m_j dW/dh = -sigma_D/h^(D+1) sum_j m_j (D f_D + q f_D')(q_j)`
+    /// (from [`dw_dh`](Self::dw_dh)), so that a density loop evaluates the
+    /// shape once per neighbour and applies the factors once per sum.
+    #[inline(always)]
+    fn density_terms<const D: usize>(q: f64) -> (f64, f64) {
+        if q >= Self::SUPPORT {
+            return (0.0, 0.0);
+        }
+        let (f, df) = Self::shape::<D>(q);
+        (f, D as f64 * f + q * df)
+    }
+
     /// `W(r, h)`.
     #[inline(always)]
     fn w<const D: usize>(&self, r: f64, h: f64) -> f64 {

@@ -1,6 +1,7 @@
 //! When to rebuild the neighbour lists: Verlet lists with a skin.
 
 use crate::{ListKind, NeighbourError, NeighbourList, NeighbourSearch, validate_inputs};
+use rayon::prelude::*;
 use sph_core::{Domain, Vector};
 
 /// Neighbour lists that are rebuilt only when they may have become
@@ -36,6 +37,10 @@ pub struct VerletLists<const D: usize> {
     built_positions: Vec<Vector<D>>,
     built_radii: Vec<f64>,
     rebuilds: usize,
+    /// The largest displacement since the build at the positions of the
+    /// last [`update`](Self::update) (what [`coverage`](Self::coverage)
+    /// reads).
+    displacement: f64,
 }
 
 impl<const D: usize> VerletLists<D> {
@@ -57,6 +62,7 @@ impl<const D: usize> VerletLists<D> {
             built_positions: Vec::new(),
             built_radii: Vec::new(),
             rebuilds: 0,
+            displacement: 0.0,
         }
     }
 
@@ -112,26 +118,34 @@ impl<const D: usize> VerletLists<D> {
         self.built_positions = state.built_positions;
         self.built_radii = state.built_radii;
         self.rebuilds = state.rebuilds;
+        self.displacement = 0.0;
         Ok(())
     }
 
-    /// The largest distance any particle has moved since the last build.
+    /// The largest distance any particle has moved since the last build
+    /// (the root of the largest squared distance: one root, not one per
+    /// particle; a NaN position gives NaN).
     fn max_displacement(&self, domain: &Domain<D>, positions: &[Vector<D>]) -> f64 {
+        // The largest of a set is the same whatever the order of the
+        // comparisons, so the parallel reduction gives the same bits for any
+        // number of threads.
+        let larger = |a: f64, b: f64| if b > a || b.is_nan() { b } else { a };
         positions
-            .iter()
+            .par_iter()
             .zip(&self.built_positions)
-            .map(|(&now, &then)| domain.separation(now, then).norm())
-            .fold(0.0, f64::max)
+            .map(|(&now, &then)| domain.separation(now, then).norm_squared())
+            .reduce(|| 0.0, larger)
+            .sqrt()
     }
 
     /// For each particle, the radius within which the lists hold every
-    /// neighbour at these positions, `R_i^list - 2 d_max` (possibly 0); `None`
-    /// if the lists were not built for this many particles.
-    pub fn coverage(&self, domain: &Domain<D>, positions: &[Vector<D>]) -> Option<Vec<f64>> {
-        if self.built_positions.len() != positions.len() || positions.is_empty() {
+    /// neighbour at the positions of the last [`update`](Self::update),
+    /// `R_i^list - 2 d_max` (possibly 0); `None` before the first build.
+    pub fn coverage(&self) -> Option<Vec<f64>> {
+        if self.built_positions.is_empty() {
             return None;
         }
-        let d_max = self.max_displacement(domain, positions);
+        let d_max = self.displacement;
         Some(
             self.built_radii
                 .iter()
@@ -150,9 +164,13 @@ impl<const D: usize> VerletLists<D> {
         if self.built_positions.len() != positions.len() || radii.len() != positions.len() {
             return true;
         }
-        let d_max = self.max_displacement(domain, positions);
+        !self.covers(radii, self.max_displacement(domain, positions))
+    }
+
+    /// True if every radius fits its list after moves of up to `d_max`.
+    fn covers(&self, radii: &[f64], d_max: f64) -> bool {
         // Written so that a NaN anywhere forces a rebuild (which reports it).
-        !radii
+        radii
             .iter()
             .zip(&self.built_radii)
             .all(|(&r, &built)| r + 2.0 * d_max <= built)
@@ -167,8 +185,12 @@ impl<const D: usize> VerletLists<D> {
         positions: &[Vector<D>],
         radii: &[f64],
     ) -> Result<bool, NeighbourError> {
-        if !self.needs_rebuild(domain, positions, radii) {
-            return Ok(false);
+        if self.built_positions.len() == positions.len() && radii.len() == positions.len() {
+            let d_max = self.max_displacement(domain, positions);
+            if self.covers(radii, d_max) {
+                self.displacement = d_max;
+                return Ok(false);
+            }
         }
         validate_inputs(domain, positions, radii)?;
         let inflated: Vec<f64> = radii.iter().map(|r| r * (1.0 + self.skin)).collect();
@@ -179,6 +201,7 @@ impl<const D: usize> VerletLists<D> {
         self.built_positions = positions.to_vec();
         self.built_radii = inflated;
         self.rebuilds += 1;
+        self.displacement = 0.0;
         Ok(true)
     }
 }

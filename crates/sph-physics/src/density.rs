@@ -73,15 +73,24 @@ pub struct DensityParameters {
     /// support of the current `h`, so that `h` can grow without a new search
     /// (default 0.25).
     pub search_margin: f64,
+    /// Whether to compute `div v`, `|curl v|` and the shear
+    /// ([`Derived::div_v`], [`Derived::curl_v`], [`Derived::shear_v`]),
+    /// which only the Balsara factor and the viscosity switches read
+    /// ([`crate::Dissipation::needs_velocity_gradients`]); without them
+    /// the pass skips a loop over the neighbours and leaves those fields
+    /// as they were.
+    pub velocity_gradients: bool,
 }
 
 impl DensityParameters {
-    /// Density-consistent `h` with the given `eta`, tolerance 1e-10, margin 0.25.
+    /// Density-consistent `h` with the given `eta`, tolerance 1e-10, margin
+    /// 0.25, with the velocity gradients.
     pub fn from_eta(eta: f64) -> Self {
         Self {
             smoothing_length: SmoothingLength::FromDensity { eta },
             tolerance: 1e-10,
             search_margin: 0.25,
+            velocity_gradients: true,
         }
     }
 }
@@ -216,6 +225,7 @@ pub fn density_pass<K: Kernel, S: NeighbourSearch<D>, const D: usize>(
             });
         }
         let given = candidates.filter(|_| stats.searches == 1);
+
         let radii: Vec<f64> = match given {
             Some((_, covered)) => covered.iter().map(|&r| r.min(half_period)).collect(),
             None => {
@@ -232,11 +242,10 @@ pub fn density_pass<K: Kernel, S: NeighbourSearch<D>, const D: usize>(
         let current: &NeighbourList = given.map_or(&list, |(l, _)| l);
         let solved: Vec<(usize, Solve)> = pending
             .par_iter()
-            .map(|&i| {
+            .map_init(Vec::new, |pairs, &i| {
                 (
                     i,
-                    solve_one(
-                        kernel,
+                    solve_one::<K, D>(
                         domain,
                         p,
                         current,
@@ -244,6 +253,7 @@ pub fn density_pass<K: Kernel, S: NeighbourSearch<D>, const D: usize>(
                         radii[i] / support,
                         guess[i],
                         parameters,
+                        pairs,
                     ),
                 )
             })
@@ -294,7 +304,9 @@ pub fn density_pass<K: Kernel, S: NeighbourSearch<D>, const D: usize>(
         parameters.smoothing_length,
         SmoothingLength::FromDensity { .. }
     );
-    velocity_gradients(kernel, domain, particles, derived, last);
+    if parameters.velocity_gradients {
+        velocity_gradients(kernel, domain, particles, derived, last);
+    }
     match sum {
         DensitySum::Mass => {
             derived.energy_density.clear();
@@ -308,10 +320,10 @@ pub fn density_pass<K: Kernel, S: NeighbourSearch<D>, const D: usize>(
 }
 
 /// Solves for `h_i` using the neighbours of `i` in `list`, which cover every
-/// `j` within `support * h_max`.
+/// `j` within `support * h_max`; `pairs` is scratch space (reused between
+/// particles, so that the pass does not allocate per particle).
 #[allow(clippy::too_many_arguments)]
 fn solve_one<K: Kernel, const D: usize>(
-    kernel: K,
     domain: &Domain<D>,
     p: &Particles<D>,
     list: &NeighbourList,
@@ -319,6 +331,7 @@ fn solve_one<K: Kernel, const D: usize>(
     h_max: f64,
     h_guess: f64,
     parameters: &DensityParameters,
+    pairs: &mut Vec<(f64, f64)>,
 ) -> Solve {
     if !(h_max > 0.0) {
         // The list covers nothing around i (e.g. a candidate list whose
@@ -326,19 +339,33 @@ fn solve_one<K: Kernel, const D: usize>(
         return Solve::NeedsLarger(h_guess);
     }
     let m_i = p.mass[i];
-    let pairs: Vec<(f64, f64)> = list
-        .separations(i, domain, &p.position)
-        .map(|(j, dx)| (dx.norm(), p.mass[j]))
-        .collect();
+    // Only the candidates inside the largest support the list covers can
+    // contribute (the margin keeps every pair whose kernel is not exactly
+    // zero, whatever the rounding of r^2).
+    let reach2 = (K::SUPPORT * h_max).powi(2) * (1.0 + 1e-9);
+    pairs.clear();
+    pairs.extend(
+        list.separations(i, domain, &p.position)
+            .map(|(j, dx)| (dx.norm_squared(), j))
+            .filter(|&(r2, _)| r2 < reach2)
+            .map(|(r2, j)| (r2.sqrt(), p.mass[j])),
+    );
+    let pairs = &*pairs;
     // rho(h) and d rho / dh, self term included.
+    // rho(h) = sigma/h^D sum_j m_j f(q_j) and
+    // d rho/dh = -sigma/h^(D+1) sum_j m_j (D f + q f')(q_j), self term
+    // included: one shape evaluation per neighbour, the factors once.
     let sums = |h: f64| {
-        let mut rho = m_i * kernel.w::<D>(0.0, h);
-        let mut drho_dh = m_i * kernel.dw_dh::<D>(0.0, h);
-        for &(r, m) in &pairs {
-            rho += m * kernel.w::<D>(r, h);
-            drho_dh += m * kernel.dw_dh::<D>(r, h);
+        let inv_h = 1.0 / h;
+        let (f0, g0) = K::density_terms::<D>(0.0);
+        let (mut sum_f, mut sum_g) = (m_i * f0, m_i * g0);
+        for &(r, m) in pairs.iter() {
+            let (f, g) = K::density_terms::<D>(r * inv_h);
+            sum_f += m * f;
+            sum_g += m * g;
         }
-        (rho, drho_dh)
+        let scale = K::scale::<D>(h);
+        (scale * sum_f, -scale * inv_h * sum_g)
     };
     match parameters.smoothing_length {
         SmoothingLength::FixedNeighbours { count } => {
@@ -369,10 +396,11 @@ fn solve_one<K: Kernel, const D: usize>(
                 let target = m_i * eta_d / h.powi(D as i32);
                 (rho - target, drho + D as f64 * target / h, rho, drho)
             };
-            let (g_max, ..) = g(h_max);
-            if g_max < 0.0 {
-                return Solve::NeedsLarger(h_max * 1.5);
-            }
+            // The root is bracketed by (0, h_max) if g(h_max) >= 0; that is
+            // checked only when an iterate would leave the bracket upwards
+            // (where the root may lie beyond what the list covers), which a
+            // guess from the last step rarely does.
+            let mut max_checked = false;
             let (mut lo, mut hi) = (0.0f64, h_max);
             let mut h = h_guess.clamp(1e-3 * h_max, h_max);
             for iteration in 1..=200 {
@@ -384,6 +412,17 @@ fn solve_one<K: Kernel, const D: usize>(
                 }
                 let mut next = h - gh / dg;
                 if !(next > lo && next < hi) {
+                    if hi == h_max && !max_checked {
+                        max_checked = true;
+                        let below = if h == h_max {
+                            gh < 0.0
+                        } else {
+                            g(h_max).0 < 0.0
+                        };
+                        if below {
+                            return Solve::NeedsLarger(h_max * 1.5);
+                        }
+                    }
                     next = 0.5 * (lo + hi);
                 }
                 if (next - h).abs() <= parameters.tolerance * h {

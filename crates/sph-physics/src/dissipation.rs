@@ -38,6 +38,13 @@ impl Dissipation {
         }
     }
 
+    /// Whether the components read the velocity gradients of the density
+    /// pass (`div v`, `|curl v|`, the shear): the Balsara factor and the
+    /// time-dependent switches do.
+    pub fn needs_velocity_gradients(&self) -> bool {
+        self.viscosity.uses_balsara() || self.switch != ViscositySwitch::Constant
+    }
+
     /// The per-particle fields the components keep.
     pub fn fields(&self) -> Vec<FieldSpec> {
         self.switch.fields()

@@ -29,6 +29,34 @@ pub struct ForceOutput {
     pub cfl_time: Vec<f64>,
 }
 
+/// The state of particle `k` as the pair interaction reads it. Always
+/// inlined into the pair loop, so that the fields a scheme does not read are
+/// never loaded (a call per pair that fills the whole view cost about a
+/// fifth of the pass).
+#[inline(always)]
+fn particle_view<const D: usize, P: Copy>(
+    p: &Particles<D>,
+    derived: &Derived,
+    gradients: Option<&Gradients<D>>,
+    prepared: &[P],
+    k: usize,
+) -> ParticleView<D, P> {
+    ParticleView {
+        velocity: p.velocity[k],
+        mass: p.mass[k],
+        density: p.density[k],
+        pressure: p.pressure[k],
+        internal_energy: p.internal_energy[k],
+        sound_speed: p.sound_speed[k],
+        smoothing_length: p.smoothing_length[k],
+        omega: derived.omega[k],
+        grad_density: gradients.map_or(Vector::ZERO, |g| g.density[k]),
+        grad_pressure: gradients.map_or(Vector::ZERO, |g| g.pressure[k]),
+        grad_velocity: gradients.map_or([Vector::ZERO; D], |g| g.velocity[k]),
+        prepared: prepared[k],
+    }
+}
+
 /// Computes `dv_i/dt` and `du_i/dt` of every particle with scheme `S`
 /// (`gradients` must be given if `S::NEEDS_GRADIENTS`) and, if the scheme
 /// uses them, the dissipation components, from the symmetric neighbour
@@ -69,30 +97,16 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
         .into_par_iter()
         .map(|i| scheme.prepare_force(i, p, derived))
         .collect();
-    let view = |k: usize| ParticleView {
-        velocity: p.velocity[k],
-        mass: p.mass[k],
-        density: p.density[k],
-        pressure: p.pressure[k],
-        internal_energy: p.internal_energy[k],
-        sound_speed: p.sound_speed[k],
-        smoothing_length: p.smoothing_length[k],
-        omega: derived.omega[k],
-        grad_density: gradients.map_or(Vector::ZERO, |g| g.density[k]),
-        grad_pressure: gradients.map_or(Vector::ZERO, |g| g.pressure[k]),
-        grad_velocity: gradients.map_or([Vector::ZERO; D], |g| g.velocity[k]),
-        prepared: prepared[k],
-    };
     let support = K::SUPPORT;
     let results: Vec<(Vector<D>, f64, f64)> = (0..p.len())
         .into_par_iter()
         .map(|i| {
-            let vi = view(i);
+            let vi = particle_view(p, derived, gradients, &prepared, i);
             let mut acceleration = Vector::ZERO;
             let mut du = 0.0;
             let mut cfl = vi.smoothing_length / vi.sound_speed;
             for (j, dx) in list.separations(i, domain, &p.position) {
-                let vj = view(j);
+                let vj = particle_view(p, derived, gradients, &prepared, j);
                 let r = dx.norm();
                 if r >= support * vi.smoothing_length.max(vj.smoothing_length) {
                     continue;

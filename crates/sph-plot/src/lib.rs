@@ -205,6 +205,13 @@ fn problem_title(config: &Config) -> String {
             problem.pressure(),
             problem.velocity(2)
         ),
+        ProblemKind::Uniform => format!(
+            "uniform gas, rho = {}, P = {}, jitter {}, velocity jitter {} c_s",
+            problem.density(),
+            problem.pressure(),
+            problem.jitter(),
+            problem.velocity_jitter()
+        ),
     }
 }
 

@@ -325,6 +325,18 @@ fn report(result: Result<sph_sim::RunSummary, RunError>) -> Result<PathBuf, Fail
                 summary.wall_seconds,
                 summary.out_dir.display()
             );
+            let t = summary.phase_times;
+            if t.total > 0.0 {
+                let share = |x: f64| 100.0 * x / t.total;
+                println!(
+                    "time in the steps: {:.2} s, {:.0}% neighbour lists, {:.0}% density, {:.0}% forces, {:.0}% the rest",
+                    t.total,
+                    share(t.neighbours),
+                    share(t.density),
+                    share(t.force),
+                    share(t.other())
+                );
+            }
             println!(
                 "conservation: total energy changed by {:+.3e} (relative), momentum by {:+.3e} (of sum m|v|)",
                 summary.energy_change, summary.momentum_change

@@ -15,6 +15,8 @@
 //! - [`HydrostaticSquare`]: Saitoh & Makino's (2013) dense square in
 //!   pressure equilibrium (2D), with the fraction of its particles that
 //!   leave it as the error.
+//! - [`Uniform`]: a uniform gas with a perturbed lattice and random
+//!   velocities (the end-to-end benchmark, the pairing test).
 //!
 //! [`Problem`] holds any of them and answers for all: the particles, the
 //! box, the exact state along the problem's profile coordinate and the
@@ -29,6 +31,7 @@ mod radial;
 mod sedov;
 mod sedov_taylor;
 mod shock_tube;
+mod uniform;
 
 pub use contact::{CONTACT_MIN_ACROSS, Contact, ContactSolution};
 pub use gresho::{GRESHO_REGION, Gresho};
@@ -37,6 +40,7 @@ pub use noh::Noh;
 pub use sedov::{SEDOV_MAX_RADIUS, Sedov};
 pub use sedov_taylor::{SedovError, SedovState, SedovTaylor};
 pub use shock_tube::{L1_REGION, L1Errors, ShockTube};
+pub use uniform::Uniform;
 
 use sph_core::{Domain, EquationOfState, Particles};
 use sph_physics::riemann::{RiemannError, RiemannSolution};
@@ -221,6 +225,8 @@ pub enum Problem {
     Contact(Contact),
     /// Saitoh & Makino's hydrostatic square.
     HydrostaticSquare(HydrostaticSquare),
+    /// A uniform gas, perturbed.
+    Uniform(Uniform),
 }
 
 /// A problem's exact solution, prepared once for a dimension.
@@ -238,6 +244,8 @@ pub enum Solution {
     Contact(ContactSolution),
     /// The moved square (its realised density).
     HydrostaticSquare(HydrostaticSquareSolution),
+    /// The uniform state.
+    Uniform,
 }
 
 impl Problem {
@@ -250,15 +258,17 @@ impl Problem {
             Problem::Noh(_) => "noh",
             Problem::Contact(_) => "contact",
             Problem::HydrostaticSquare(_) => "hydrostatic_square",
+            Problem::Uniform(_) => "uniform",
         }
     }
 
     /// How its profiles are drawn.
     pub fn profile(&self) -> Profile {
         match self {
-            Problem::ShockTube(_) | Problem::Contact(_) | Problem::HydrostaticSquare(_) => {
-                Profile::Tube
-            }
+            Problem::ShockTube(_)
+            | Problem::Contact(_)
+            | Problem::HydrostaticSquare(_)
+            | Problem::Uniform(_) => Profile::Tube,
             Problem::Sedov(_) | Problem::Noh(_) => Profile::Radial,
             Problem::Gresho(_) => Profile::Azimuthal,
         }
@@ -288,6 +298,7 @@ impl Problem {
                 });
             }
             Problem::HydrostaticSquare(s) => Solution::HydrostaticSquare(s.solution::<2>()?),
+            Problem::Uniform(_) => Solution::Uniform,
         })
     }
 
@@ -319,6 +330,7 @@ impl Problem {
             (Problem::Noh(noh), Solution::Noh(dimension)) => noh.exact_at(s, t, *dimension),
             (Problem::Contact(_), Solution::Contact(c)) => c.exact_at(s, t),
             (Problem::HydrostaticSquare(_), Solution::HydrostaticSquare(h)) => h.exact_at(s, t),
+            (Problem::Uniform(u), _) => u.exact_at(),
             _ => panic!("a {} problem with another problem's solution", self.kind()),
         }
     }
@@ -339,6 +351,7 @@ impl Problem {
             (Problem::HydrostaticSquare(_), Solution::HydrostaticSquare(h)) => {
                 h.measure(particles, t)?
             }
+            (Problem::Uniform(u), _) => u.measure(particles),
             _ => panic!("a {} problem with another problem's solution", self.kind()),
         })
     }
@@ -353,6 +366,7 @@ impl Problem {
             Problem::Noh(n) => n.particle_count::<D>(eta * zeta),
             Problem::Contact(c) => c.particle_count::<D>(eta, zeta),
             Problem::HydrostaticSquare(s) => s.particle_count::<D>(),
+            Problem::Uniform(u) => u.particle_count::<D>(),
         }
     }
 
@@ -365,6 +379,7 @@ impl Problem {
             Problem::Noh(n) => n.domain::<D>(eta * zeta),
             Problem::Contact(c) => c.domain::<D>(eta, zeta),
             Problem::HydrostaticSquare(s) => s.domain::<D>(),
+            Problem::Uniform(u) => u.domain::<D>(),
         }
     }
 
@@ -385,6 +400,7 @@ impl Problem {
             Problem::Noh(n) => n.build::<D>(eos, eta, eta * zeta),
             Problem::Contact(c) => c.build::<D>(eos, eta, zeta),
             Problem::HydrostaticSquare(s) => s.build::<D>(eos, eta),
+            Problem::Uniform(u) => u.build::<D>(eos, eta),
         }
     }
 }

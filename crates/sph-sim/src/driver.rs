@@ -2,7 +2,7 @@
 //! schedule, diagnostics, and the comparison with the exact solution.
 
 use crate::checkpoint::Checkpoint;
-use crate::simulation::{Integrator, SimError, Simulation, SimulationParameters};
+use crate::simulation::{Integrator, PhaseTimes, SimError, Simulation, SimulationParameters};
 use sph_core::{IdealGas, unit_ball_volume};
 use sph_io::{
     CflLengthConfig, ConductionSignalConfig, Config, DiagnosticsRow, DiagnosticsWriter, Format,
@@ -27,7 +27,7 @@ use sph_physics::{
 };
 use sph_setups::{
     Contact, Gresho, HydrostaticSquare, L1Errors, Measure, Noh, Problem, Sedov, SetupError,
-    ShockTube, Solution,
+    ShockTube, Solution, Uniform,
 };
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -85,6 +85,9 @@ pub struct RunSummary {
     /// Change of the total momentum along x over the run, relative to the
     /// total of `m |v|` at the end.
     pub momentum_change: f64,
+    /// The time spent in each part of the steps (of this process: a
+    /// restarted run counts from the restart).
+    pub phase_times: PhaseTimes,
 }
 
 /// Why a run did not finish.
@@ -278,59 +281,104 @@ fn dispatch(
     if out_dir.exists() && !out_dir.is_dir() {
         return Err(RunError::OutputNotDirectory(out_dir.to_owned()));
     }
+    dispatch_job(
+        config,
+        RunJob {
+            out_dir,
+            observer,
+            resume,
+        },
+    )
+}
+
+/// Work to do with a simulation once its dimension, kernel and scheme are
+/// chosen: [`dispatch_job`] turns the configuration's names into the types
+/// and calls [`Job::run`] with them.
+pub(crate) trait Job {
+    /// What the work gives.
+    type Output;
+    /// Does the work with kernel `K` and scheme `S` in `D` dimensions.
+    fn run<const D: usize, K: Kernel, S: Scheme<D>>(
+        self,
+        kernel: K,
+        scheme: S,
+        config: &Config,
+    ) -> Self::Output;
+}
+
+/// Calls `job` with the dimension, kernel and scheme `config` names (the
+/// configuration is validated).
+pub(crate) fn dispatch_job<J: Job>(config: &Config, job: J) -> J::Output {
     match config.problem.dimension {
-        1 => run_in::<1>(config, out_dir, observer, resume),
-        2 => run_in::<2>(config, out_dir, observer, resume),
-        3 => run_in::<3>(config, out_dir, observer, resume),
+        1 => dispatch_in::<1, J>(config, job),
+        2 => dispatch_in::<2, J>(config, job),
+        3 => dispatch_in::<3, J>(config, job),
         d => unreachable!("dimension {d} passed validation"),
     }
 }
 
-fn run_in<const D: usize>(
-    config: &Config,
-    out_dir: &Path,
-    observer: &mut dyn Observer,
-    resume: bool,
-) -> Result<RunSummary, RunError> {
-    struct WithKernel<'a, const D: usize> {
+fn dispatch_in<const D: usize, J: Job>(config: &Config, job: J) -> J::Output {
+    struct WithKernel<'a, J> {
         config: &'a Config,
-        out_dir: &'a Path,
-        observer: &'a mut dyn Observer,
-        resume: bool,
+        job: J,
     }
-    impl<const D: usize> KernelVisitor for WithKernel<'_, D> {
-        type Output = Result<RunSummary, RunError>;
-        fn visit<K: Kernel>(self, kernel: K) -> Self::Output {
-            struct WithScheme<'a, K, const D: usize> {
+    impl<J: Job> WithKernel<'_, J> {
+        fn visit_in<const D: usize, K: Kernel>(self, kernel: K) -> J::Output {
+            struct WithScheme<'a, K, J> {
                 kernel: K,
-                job: WithKernel<'a, D>,
+                config: &'a Config,
+                job: J,
             }
-            impl<K: Kernel, const D: usize> SchemeVisitor<D> for WithScheme<'_, K, D> {
-                type Output = Result<RunSummary, RunError>;
+            impl<K: Kernel, J: Job, const D: usize> SchemeVisitor<D> for WithScheme<'_, K, J> {
+                type Output = J::Output;
                 fn visit<S: Scheme<D>>(self) -> Self::Output {
-                    let job = self.job;
-                    let scheme = S::configured(&scheme_parameters::<K, D>(job.config));
-                    run_with::<D, K, S>(
-                        self.kernel,
-                        scheme,
-                        job.config,
-                        job.out_dir,
-                        job.observer,
-                        job.resume,
-                    )
+                    let scheme = S::configured(&scheme_parameters::<K, D>(self.config));
+                    self.job.run::<D, K, S>(self.kernel, scheme, self.config)
                 }
             }
-            self.config
-                .scheme_kind()
-                .visit::<D, _>(WithScheme { kernel, job: self })
+            self.config.scheme_kind().visit::<D, _>(WithScheme {
+                kernel,
+                config: self.config,
+                job: self.job,
+            })
         }
     }
-    config.kernel().visit(WithKernel::<D> {
-        config,
-        out_dir,
-        observer,
-        resume,
-    })
+    struct InDimension<'a, J, const D: usize>(WithKernel<'a, J>);
+    impl<J: Job, const D: usize> KernelVisitor for InDimension<'_, J, D> {
+        type Output = J::Output;
+        fn visit<K: Kernel>(self, kernel: K) -> Self::Output {
+            self.0.visit_in::<D, K>(kernel)
+        }
+    }
+    config
+        .kernel()
+        .visit(InDimension::<J, D>(WithKernel { config, job }))
+}
+
+/// A run that writes the output contract's files.
+struct RunJob<'a> {
+    out_dir: &'a Path,
+    observer: &'a mut dyn Observer,
+    resume: bool,
+}
+
+impl Job for RunJob<'_> {
+    type Output = Result<RunSummary, RunError>;
+    fn run<const D: usize, K: Kernel, S: Scheme<D>>(
+        self,
+        kernel: K,
+        scheme: S,
+        config: &Config,
+    ) -> Self::Output {
+        run_with::<D, K, S>(
+            kernel,
+            scheme,
+            config,
+            self.out_dir,
+            self.observer,
+            self.resume,
+        )
+    }
 }
 
 /// The scheme parameters a configuration describes, for kernel `K` in `D`
@@ -436,6 +484,8 @@ pub fn simulation_parameters<const D: usize>(config: &Config) -> SimulationParam
             smoothing_length,
             tolerance: config.scheme.h_tolerance,
             search_margin: 0.25,
+            // The simulation turns them on where its dissipation reads them.
+            velocity_gradients: false,
         },
         dissipation: dissipation(config),
         time_step: TimeStepParameters {
@@ -558,6 +608,15 @@ pub fn problem(config: &Config) -> Problem {
                 t_end,
             })
         }
+        ProblemKind::Uniform => Problem::Uniform(Uniform {
+            resolution: p.resolution,
+            density: p.density(),
+            pressure: p.pressure(),
+            gamma,
+            jitter: p.jitter(),
+            velocity_jitter: p.velocity_jitter(),
+            seed: p.seed(),
+        }),
     }
 }
 
@@ -934,5 +993,6 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
         l1,
         energy_change: (last.total_energy() - first.total_energy()) / first.total_energy(),
         momentum_change: (last.momentum[0] - first.momentum[0]) / scale.max(f64::MIN_POSITIVE),
+        phase_times: sim.phase_times(),
     })
 }

@@ -5,15 +5,17 @@
 //! The dimension, kernel and scheme are chosen once, in [`run`]; everything
 //! below is generic over them.
 
+mod bench;
 mod checkpoint;
 mod driver;
 mod simulation;
 
+pub use bench::{Throughput, throughput};
 pub use checkpoint::{Checkpoint, CheckpointError};
 pub use driver::{
     Observer, RunError, RunSummary, StepReport, check_input, dissipation, problem, restart, run,
     scheme_parameters, simulation_parameters,
 };
-pub use simulation::{Integrator, SimError, Simulation, SimulationParameters};
+pub use simulation::{Integrator, PhaseTimes, SimError, Simulation, SimulationParameters};
 
 pub use sph_io::Config;

@@ -8,6 +8,7 @@ use sph_physics::{
     CflLength, DensityError, DensityParameters, Derived, Dissipation, Gradients, Scheme,
     density_pass, force_pass, gradient_pass,
 };
+use std::time::Instant;
 
 /// The time integrator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -76,12 +77,38 @@ pub enum SimError {
     },
 }
 
+/// Wall-clock seconds spent in the parts of the steps, summed since the
+/// simulation was made (the first passes of [`Simulation::new`] included).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Building and checking the neighbour lists.
+    pub neighbours: f64,
+    /// The density pass (with its `h` iteration and the searches it makes
+    /// for particles whose `h` outgrew the lists), the pressure and the
+    /// dissipation switches.
+    pub density: f64,
+    /// The gradient and force passes.
+    pub force: f64,
+    /// Everything: the three above, the integration, the time step and the
+    /// state check.
+    pub total: f64,
+}
+
+impl PhaseTimes {
+    /// What is not neighbours, density or force: the integration, the time
+    /// step, the state check.
+    pub fn other(&self) -> f64 {
+        (self.total - self.neighbours - self.density - self.force).max(0.0)
+    }
+}
+
 /// Everything a [`Simulation`] needs besides the particles, kernel and scheme.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimulationParameters {
     /// The equation of state.
     pub eos: IdealGas,
-    /// The density and `h` solve.
+    /// The density and `h` solve (its velocity gradients are turned on
+    /// where the dissipation reads them).
     pub density: DensityParameters,
     /// The dissipation components (used if the scheme takes them,
     /// [`Scheme::USES_DISSIPATION`]).
@@ -118,6 +145,12 @@ pub struct Simulation<const D: usize, K: Kernel, S: Scheme<D>> {
     pub time: f64,
     /// Steps taken.
     pub step: u64,
+    times: PhaseTimes,
+}
+
+/// Seconds since `start`.
+fn seconds(start: Instant) -> f64 {
+    start.elapsed().as_secs_f64()
 }
 
 impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
@@ -131,6 +164,7 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
         domain: Domain<D>,
         parameters: SimulationParameters,
     ) -> Result<Self, SimError> {
+        let start = Instant::now();
         let mut sim = Self::resume(
             kernel,
             scheme,
@@ -151,6 +185,7 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
             sim.compute_forces()?;
         }
         sim.check()?;
+        sim.times.total += seconds(start);
         Ok(sim)
     }
 
@@ -169,6 +204,10 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
         step: u64,
     ) -> Self {
         let n = particles.len();
+        let mut parameters = parameters;
+        // The Balsara factor and the switches read the velocity gradients.
+        parameters.density.velocity_gradients |=
+            S::USES_DISSIPATION && parameters.dissipation.needs_velocity_gradients();
         let mut sim = Self {
             kernel,
             scheme,
@@ -182,6 +221,7 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
             step_dt: 0.0,
             time,
             step,
+            times: PhaseTimes::default(),
         };
         // Fields a checkpoint holds already keep their values.
         for spec in sim.fields() {
@@ -226,6 +266,11 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
         Ok(())
     }
 
+    /// The time spent in each part of the steps so far.
+    pub fn phase_times(&self) -> PhaseTimes {
+        self.times
+    }
+
     /// How many times the force lists were rebuilt.
     pub fn list_rebuilds(&self) -> usize {
         self.lists.rebuilds()
@@ -239,13 +284,16 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
         };
         // The force lists at the current h double as the density pass's
         // candidates: where they cover the new h, it needs no search.
+        let start = Instant::now();
         self.lists.update(
             &self.search,
             &self.domain,
             &self.particles.position,
             &support_radii(&self.particles),
         )?;
-        let covered = self.lists.coverage(&self.domain, &self.particles.position);
+        let covered = self.lists.coverage();
+        self.times.neighbours += seconds(start);
+        let start = Instant::now();
         density_pass(
             self.kernel,
             &self.search,
@@ -267,13 +315,17 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
                 self.step_dt,
             );
         }
+        self.times.density += seconds(start);
         // Rebuilt only if the new h outgrew the skin.
+        let start = Instant::now();
         self.lists.update(
             &self.search,
             &self.domain,
             &self.particles.position,
             &support_radii(&self.particles),
         )?;
+        self.times.neighbours += seconds(start);
+        let start = Instant::now();
         let gradients: Option<Gradients<D>> = S::NEEDS_GRADIENTS.then(|| {
             gradient_pass(
                 self.kernel,
@@ -295,6 +347,7 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
             self.lists.list(),
         );
         self.cfl_time = out.cfl_time;
+        self.times.force += seconds(start);
         Ok(())
     }
 
@@ -307,6 +360,13 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
     /// Advances by `dt` with the configured integrator, then checks the
     /// state.
     pub fn advance(&mut self, dt: f64) -> Result<(), SimError> {
+        let start = Instant::now();
+        let result = self.advance_unmeasured(dt);
+        self.times.total += seconds(start);
+        result
+    }
+
+    fn advance_unmeasured(&mut self, dt: f64) -> Result<(), SimError> {
         // The forces computed in this step are for the next one, whose length
         // is not known yet: this one is the estimate.
         self.scheme.set_time_step(dt);

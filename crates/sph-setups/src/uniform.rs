@@ -1,0 +1,324 @@
+//! A uniform gas in the periodic box, its lattice points displaced and its
+//! particles given random velocities: the problem of the end-to-end
+//! benchmark (every particle active in every step, a nearly static flow)
+//! and of the pairing test (a perturbed lattice left to settle).
+
+use crate::lattice::UnitBox;
+use crate::{ExactState, InitialConditions, Measure, SetupError};
+use sph_core::{Domain, EquationOfState, Particles, Vector};
+
+/// A uniform gas of density `density` and pressure `pressure` in the
+/// periodic box `[-1/2, 1/2]^D`, on a cubic lattice of `resolution` points
+/// per unit length. Every coordinate of every point is moved by a number
+/// uniform in `[-jitter, jitter]` lattice spacings, and every velocity
+/// component drawn uniform in `[-velocity_jitter, velocity_jitter]` times
+/// the sound speed. The draws come from a counter-based generator
+/// (SplitMix64, Steele, Lea & Flood 2014) keyed by `seed`, the particle and
+/// the axis, so the set is the same on every machine and thread count.
+///
+/// The expected solution is the uniform state itself; with velocities or
+/// displacements it is so only on average, and the measures say how far the
+/// particles are from it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Uniform {
+    /// Particles per unit length.
+    pub resolution: f64,
+    /// Density.
+    pub density: f64,
+    /// Pressure.
+    pub pressure: f64,
+    /// Adiabatic index (for the sound speed `sqrt(gamma P / rho)`).
+    pub gamma: f64,
+    /// Largest displacement of a coordinate, in lattice spacings, in `[0, 1/2)`.
+    pub jitter: f64,
+    /// Largest velocity component, in units of the sound speed, `>= 0`.
+    pub velocity_jitter: f64,
+    /// The random stream.
+    pub seed: u64,
+}
+
+/// SplitMix64's output for `state` (Steele, Lea & Flood 2014): a
+/// well-mixed 64-bit number for every input, used here as a counter-based
+/// generator.
+fn splitmix64(state: u64) -> u64 {
+    let mut z = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// A number uniform in `[-1, 1)` for stream `seed`, draw `k`.
+fn uniform_pm1(seed: u64, k: u64) -> f64 {
+    let bits = splitmix64(splitmix64(seed) ^ k);
+    // 53 random bits: a uniform double in [0, 1).
+    let unit = (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+    2.0 * unit - 1.0
+}
+
+impl Uniform {
+    fn check<const D: usize>(&self) -> Result<UnitBox, SetupError> {
+        let lattice = UnitBox::new::<D>(self.resolution)?;
+        crate::positive("problem.density", self.density)?;
+        crate::positive("problem.pressure", self.pressure)?;
+        if !(self.jitter >= 0.0 && self.jitter < 0.5) {
+            return Err(SetupError::Invalid {
+                key: "problem.jitter",
+                value: self.jitter,
+                requirement: "must be in [0, 0.5) lattice spacings (so that no two points \
+                              can coincide)"
+                    .into(),
+            });
+        }
+        if !(self.velocity_jitter >= 0.0 && self.velocity_jitter.is_finite()) {
+            return Err(SetupError::Invalid {
+                key: "problem.velocity_jitter",
+                value: self.velocity_jitter,
+                requirement: "must be a finite number >= 0 (in units of the sound speed)".into(),
+            });
+        }
+        Ok(lattice)
+    }
+
+    /// How many particles [`build`](Self::build) would make.
+    pub fn particle_count<const D: usize>(&self) -> Result<usize, SetupError> {
+        Ok(self.check::<D>()?.count)
+    }
+
+    /// The periodic box.
+    pub fn domain<const D: usize>(&self) -> Result<Domain<D>, SetupError> {
+        self.check::<D>()?;
+        Ok(UnitBox::domain())
+    }
+
+    /// Builds the particles; `eta` gives the first guess of `h`.
+    pub fn build<const D: usize>(
+        &self,
+        eos: &impl EquationOfState,
+        eta: f64,
+    ) -> Result<InitialConditions<D>, SetupError> {
+        let lattice = self.check::<D>()?;
+        let dx = lattice.dx;
+        let mass = self.density * dx.powi(D as i32);
+        let u = eos.internal_energy(self.density, self.pressure);
+        let speed = self.velocity_jitter * self.sound_speed();
+        let domain = UnitBox::domain::<D>();
+        let mut particles = Particles::with_capacity(lattice.count);
+        for (i, x) in lattice.points::<D>().enumerate() {
+            // Draws 2 D i + axis (positions) and 2 D i + D + axis (velocities).
+            let draw = |k: usize| uniform_pm1(self.seed, (2 * D * i + k) as u64);
+            let shift = Vector(core::array::from_fn(|a| self.jitter * dx * draw(a)));
+            let v = Vector(core::array::from_fn(|a| speed * draw(D + a)));
+            particles.push(domain.wrap(x + shift), v, mass, u, eta * dx);
+        }
+        Ok(InitialConditions { particles, domain })
+    }
+
+    /// The sound speed of the uniform state, `sqrt(gamma P / rho)`.
+    pub fn sound_speed(&self) -> f64 {
+        (self.gamma * self.pressure / self.density).sqrt()
+    }
+
+    /// The uniform state.
+    pub fn exact_at(&self) -> ExactState {
+        ExactState {
+            rho: self.density,
+            v: 0.0,
+            p: self.pressure,
+        }
+    }
+
+    /// The errors of `particles`: the mean `|rho - rho_0| / rho_0`, the
+    /// root-mean-square velocity in units of the sound speed, and the
+    /// smallest distance between two particles in lattice spacings (the
+    /// pairing instability drives it towards 0; a lattice has 1).
+    pub fn measure<const D: usize>(&self, particles: &Particles<D>) -> Vec<Measure> {
+        let n = particles.len().max(1) as f64;
+        let rho = particles
+            .density
+            .iter()
+            .map(|r| (r - self.density).abs())
+            .sum::<f64>()
+            / (n * self.density);
+        let c = self.sound_speed();
+        let v_rms = (particles
+            .velocity
+            .iter()
+            .map(|v| v.norm_squared())
+            .sum::<f64>()
+            / n)
+            .sqrt()
+            / c;
+        let dx = 1.0 / crate::lattice::points_along(self.resolution, 1.0) as f64;
+        vec![
+            Measure {
+                name: "rho",
+                label: "L1(rho)/rho_0",
+                value: rho,
+            },
+            Measure {
+                name: "v_rms",
+                label: "v_rms / c_s",
+                value: v_rms,
+            },
+            Measure {
+                name: "min_separation",
+                label: "smallest separation / dx",
+                value: smallest_separation(&UnitBox::domain::<D>(), &particles.position, dx) / dx,
+            },
+        ]
+    }
+}
+
+/// The smallest minimum-image distance between two of `positions` in the
+/// periodic `domain`, found on a grid of cells of side about `cell` (at
+/// least 3 per axis), each point tested against the points of its own and
+/// the adjacent cells; distances above `cell` may be missed, which is
+/// where the answer is `cell` or more anyway, so the result is
+/// `min(true smallest distance, cell)`.
+fn smallest_separation<const D: usize>(
+    domain: &Domain<D>,
+    positions: &[Vector<D>],
+    cell: f64,
+) -> f64 {
+    let lower = domain.lower();
+    let size = domain.size();
+    let cells: [usize; D] = core::array::from_fn(|a| ((size[a] / cell).floor() as usize).max(3));
+    let index_of = |x: Vector<D>| -> [usize; D] {
+        core::array::from_fn(|a| {
+            let t = (x[a] - lower[a]) / size[a];
+            ((t * cells[a] as f64).floor() as isize).clamp(0, cells[a] as isize - 1) as usize
+        })
+    };
+    let flat = |c: [usize; D]| c.iter().zip(&cells).rev().fold(0, |f, (&k, &n)| f * n + k);
+    let total: usize = cells.iter().product();
+    // Counting sort of the points by cell.
+    let mut start = vec![0usize; total + 1];
+    let keys: Vec<usize> = positions
+        .iter()
+        .map(|&x| flat(index_of(domain.wrap(x))))
+        .collect();
+    for &k in &keys {
+        start[k + 1] += 1;
+    }
+    for k in 0..total {
+        start[k + 1] += start[k];
+    }
+    let mut fill = start.clone();
+    let mut sorted = vec![0usize; positions.len()];
+    for (i, &k) in keys.iter().enumerate() {
+        sorted[fill[k]] = i;
+        fill[k] += 1;
+    }
+    let mut best2 = cell * cell;
+    let offsets = 3usize.pow(D as u32);
+    for (i, &x) in positions.iter().enumerate() {
+        let c = index_of(domain.wrap(x));
+        for o in 0..offsets {
+            let mut rest = o;
+            let neighbour: [usize; D] = core::array::from_fn(|a| {
+                let step = rest % 3;
+                rest /= 3;
+                (c[a] + cells[a] + step - 1) % cells[a]
+            });
+            let k = flat(neighbour);
+            for &j in &sorted[start[k]..start[k + 1]] {
+                if j > i {
+                    best2 = best2.min(domain.separation(x, positions[j]).norm_squared());
+                }
+            }
+        }
+    }
+    best2.sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sph_core::IdealGas;
+
+    fn uniform(jitter: f64, velocity_jitter: f64) -> Uniform {
+        Uniform {
+            resolution: 10.0,
+            density: 2.0,
+            pressure: 3.0,
+            gamma: 5.0 / 3.0,
+            jitter,
+            velocity_jitter,
+            seed: 7,
+        }
+    }
+
+    #[test]
+    fn the_draws_are_uniform_in_minus_one_to_one() {
+        let draws: Vec<f64> = (0..100_000).map(|k| uniform_pm1(3, k)).collect();
+        assert!(draws.iter().all(|d| (-1.0..1.0).contains(d)));
+        let mean = draws.iter().sum::<f64>() / draws.len() as f64;
+        let var = draws.iter().map(|d| d * d).sum::<f64>() / draws.len() as f64;
+        // Mean 0 and variance 1/3, within 4 standard errors (1/sqrt(3 n) for
+        // the mean, sqrt(4/45 / n) for the variance).
+        assert!(mean.abs() < 4.0 * (1.0 / 300_000f64).sqrt(), "mean {mean}");
+        assert!(
+            (var - 1.0 / 3.0).abs() < 4.0 * (4.0 / 45.0 / 100_000.0f64).sqrt(),
+            "var {var}"
+        );
+    }
+
+    #[test]
+    fn a_perturbed_box_keeps_its_mass_and_bounds() {
+        let eos = IdealGas::new(5.0 / 3.0).unwrap();
+        let ic = uniform(0.3, 0.1).build::<3>(&eos, 1.2).unwrap();
+        let p = &ic.particles;
+        assert_eq!(p.len(), 1000);
+        let mass: f64 = p.mass.iter().sum();
+        assert!((mass - 2.0).abs() < 1e-12);
+        let c = uniform(0.0, 0.0).sound_speed();
+        assert!((c - eos.sound_speed(2.0, eos.internal_energy(2.0, 3.0))).abs() < 1e-14);
+        for i in 0..p.len() {
+            assert!(p.position[i].0.iter().all(|x| (-0.5..0.5).contains(x)));
+            assert!(p.velocity[i].0.iter().all(|v| v.abs() <= 0.1 * c));
+        }
+        // The same seed gives the same set.
+        let again = uniform(0.3, 0.1).build::<3>(&eos, 1.2).unwrap();
+        assert_eq!(again.particles.position, p.position);
+        // The smallest separation of a lattice is one spacing; a jitter of
+        // 0.3 spacings brings two points at most 0.6 spacings closer.
+        let lattice = uniform(0.0, 0.0).build::<3>(&eos, 1.2).unwrap();
+        let m = uniform(0.0, 0.0).measure(&lattice.particles);
+        assert!((m[2].value - 1.0).abs() < 1e-12, "{m:?}");
+        let m = uniform(0.3, 0.1).measure(p);
+        assert!(m[2].value >= 0.4 - 1e-12 && m[2].value < 1.0, "{m:?}");
+        assert!(m[1].value > 0.0 && m[1].value < 0.1 * 3f64.sqrt());
+    }
+
+    #[test]
+    fn the_smallest_separation_is_that_of_brute_force() {
+        let eos = IdealGas::new(1.4).unwrap();
+        let ic = uniform(0.45, 0.0).build::<2>(&eos, 1.2).unwrap();
+        let x = &ic.particles.position;
+        let mut brute = f64::INFINITY;
+        for i in 0..x.len() {
+            for j in i + 1..x.len() {
+                brute = brute.min(ic.domain.separation(x[i], x[j]).norm());
+            }
+        }
+        let grid = smallest_separation(&ic.domain, x, 0.1);
+        assert_eq!(grid, brute.min(0.1));
+    }
+
+    #[test]
+    fn bad_jitters_are_refused_by_name() {
+        for (jitter, velocity, key) in [
+            (0.5, 0.0, "problem.jitter"),
+            (-0.1, 0.0, "problem.jitter"),
+            (f64::NAN, 0.0, "problem.jitter"),
+            (0.0, -1.0, "problem.velocity_jitter"),
+            (0.0, f64::INFINITY, "problem.velocity_jitter"),
+        ] {
+            let err = uniform(jitter, velocity).particle_count::<2>().unwrap_err();
+            assert!(
+                matches!(err, SetupError::Invalid { key: k, .. } if k == key),
+                "{err}"
+            );
+        }
+    }
+}
