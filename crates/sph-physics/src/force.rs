@@ -98,6 +98,37 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
         .map(|i| scheme.prepare_force(i, p, derived))
         .collect();
     let support = K::SUPPORT;
+    let geometry_of = |vi: &ParticleView<D, S::Prepared>,
+                       vj: &ParticleView<D, S::Prepared>,
+                       dx: Vector<D>,
+                       r: f64| {
+        let unit = dx / r;
+        PairGeometry {
+            dx,
+            r,
+            dv: vi.velocity - vj.velocity,
+            grad_w_i: unit * kernel.dw_dr::<D>(r, vi.smoothing_length),
+            grad_w_j: unit * kernel.dw_dr::<D>(r, vj.smoothing_length),
+        }
+    };
+    // Schemes that share a pair's work: computed once, from the side of the
+    // lower index, for every pair inside the support.
+    let shared = S::SHARES_PAIRS.then(|| {
+        SharedStore::new(
+            list,
+            |i, j, dx| {
+                let vi = particle_view(p, derived, gradients, &prepared, i);
+                let vj = particle_view(p, derived, gradients, &prepared, j);
+                let r = dx.norm();
+                if r >= support * vi.smoothing_length.max(vj.smoothing_length) || r == 0.0 {
+                    return S::Shared::default();
+                }
+                scheme.pair_shared(&vi, &vj, &geometry_of(&vi, &vj, dx, r))
+            },
+            domain,
+            &p.position,
+        )
+    });
     let results: Vec<(Vector<D>, f64, f64)> = (0..p.len())
         .into_par_iter()
         .map(|i| {
@@ -105,7 +136,7 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
             let mut acceleration = Vector::ZERO;
             let mut du = 0.0;
             let mut cfl = vi.smoothing_length / vi.sound_speed;
-            for (j, dx) in list.separations(i, domain, &p.position) {
+            for (t, (j, dx)) in list.separations(i, domain, &p.position).enumerate() {
                 let vj = particle_view(p, derived, gradients, &prepared, j);
                 let r = dx.norm();
                 if r >= support * vi.smoothing_length.max(vj.smoothing_length) {
@@ -121,14 +152,7 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
                     cfl = cfl.min(length / (vi.sound_speed + dv.norm()));
                     continue;
                 }
-                let unit = dx / r;
-                let geometry = PairGeometry {
-                    dx,
-                    r,
-                    dv,
-                    grad_w_i: unit * kernel.dw_dr::<D>(r, vi.smoothing_length),
-                    grad_w_j: unit * kernel.dw_dr::<D>(r, vj.smoothing_length),
-                };
+                let geometry = geometry_of(&vi, &vj, dx, r);
                 cfl = cfl.min(length / scheme.signal_speed(&vi, &vj, &geometry));
                 let pi = dissipation.viscosity.pi(&ViscosityPair {
                     dx,
@@ -139,7 +163,21 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
                     h: [vi.smoothing_length, vj.smoothing_length],
                     strength: [strength[i], strength[j]],
                 });
-                let (a, e) = scheme.pair(&vi, &vj, &geometry, pi);
+                let pair_shared = match &shared {
+                    Some(store) => store
+                        .get(list, i, t, j)
+                        .map(|(value, mirrored)| {
+                            if mirrored {
+                                scheme.mirror_shared(value)
+                            } else {
+                                value
+                            }
+                        })
+                        // Not a symmetric list: this side computes it.
+                        .unwrap_or_else(|| scheme.pair_shared(&vi, &vj, &geometry)),
+                    None => S::Shared::default(),
+                };
+                let (a, e) = scheme.pair(&vi, &vj, &geometry, pi, &pair_shared);
                 acceleration += a;
                 du += e;
                 if let Some(conduction) = &dissipation.conduction {
@@ -167,4 +205,147 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
         output.cfl_time.push(cfl);
     }
     output
+}
+
+/// A value per pair `(i, j)` with `i < j` of a symmetric neighbour list,
+/// stored row by row: the entries of row `i` above `i` (a suffix, since rows
+/// are sorted) in order; and, for the entries below the diagonal, where
+/// their pair's value is.
+struct SharedStore<T> {
+    /// For each row, where its entries above the diagonal start, within
+    /// the row.
+    upper_start: Vec<u32>,
+    /// For each row, the index in `values` of its first stored entry (the
+    /// entries above the diagonal of the rows before it).
+    offsets: Vec<usize>,
+    values: Vec<T>,
+    /// For the entries below the diagonal, row by row, the index in `values`
+    /// of the same pair; `None` if the list is not symmetric.
+    lower: Option<Vec<u32>>,
+}
+
+/// Rows per parallel work item (fixed, so that nothing depends on the
+/// number of threads).
+const ROWS_PER_TASK: usize = 256;
+
+impl<T: Copy + Default + Send + Sync> SharedStore<T> {
+    /// `value(i, j, x_i - x_j)` for every listed pair with `i < j`, in
+    /// parallel (each value depends only on its pair, so the store is the
+    /// same for any number of threads).
+    fn new<const D: usize>(
+        list: &NeighbourList,
+        value: impl Fn(usize, usize, Vector<D>) -> T + Sync,
+        domain: &Domain<D>,
+        positions: &[Vector<D>],
+    ) -> Self {
+        let n = list.len();
+        let upper_start: Vec<u32> = (0..n)
+            .into_par_iter()
+            .map(|i| list.neighbours(i).partition_point(|&j| (j as usize) <= i) as u32)
+            .collect();
+        let mut offsets = Vec::with_capacity(n + 1);
+        let mut total = 0usize;
+        for i in 0..n {
+            offsets.push(total);
+            total += list.count(i) - upper_start[i] as usize;
+        }
+        offsets.push(total);
+        let mut values = vec![T::default(); total];
+        // Disjoint slices of `values`, one per block of rows.
+        let mut blocks = Vec::with_capacity(n.div_ceil(ROWS_PER_TASK));
+        let mut rest = values.as_mut_slice();
+        for b in 0..n.div_ceil(ROWS_PER_TASK) {
+            let rows = b * ROWS_PER_TASK..((b + 1) * ROWS_PER_TASK).min(n);
+            let (block, tail) = rest.split_at_mut(offsets[rows.end] - offsets[rows.start]);
+            blocks.push((rows, block));
+            rest = tail;
+        }
+        blocks.into_par_iter().for_each(|(rows, block)| {
+            let mut k = 0;
+            for i in rows {
+                let x_i = positions[i];
+                for &j in &list.neighbours(i)[upper_start[i] as usize..] {
+                    let j = j as usize;
+                    block[k] = value(i, j, domain.separation(x_i, positions[j]));
+                    k += 1;
+                }
+            }
+        });
+        // The entries below the diagonal: walking the rows in order, the
+        // pair (i, j) with j > i is the next entry below the diagonal of row
+        // j (row j lists its lower neighbours in increasing order).
+        let lower_offset = |i: usize| list.as_csr().0[i] - offsets[i];
+        let mut lower = vec![u32::MAX; list.total() - total];
+        let mut fill: Vec<usize> = (0..n).map(lower_offset).collect();
+        let mut symmetric = u32::try_from(total).is_ok();
+        'rows: for i in 0..n {
+            let row = list.neighbours(i);
+            for (t, &j) in row[upper_start[i] as usize..].iter().enumerate() {
+                let j = j as usize;
+                let slot = fill[j];
+                if slot >= lower_offset(j) + upper_start[j] as usize
+                    || list.neighbours(j)[slot - lower_offset(j)] as usize != i
+                {
+                    symmetric = false;
+                    break 'rows;
+                }
+                lower[slot] = (offsets[i] + t) as u32;
+                fill[j] += 1;
+            }
+        }
+        Self {
+            upper_start,
+            offsets,
+            values,
+            lower: symmetric.then_some(lower),
+        }
+    }
+
+    /// The value of the pair of row `i`'s entry `t`, neighbour `j`, and
+    /// whether it was stored from `j`'s side (`j < i`); `None` if the list
+    /// is not symmetric.
+    #[inline(always)]
+    fn get(&self, list: &NeighbourList, i: usize, t: usize, j: usize) -> Option<(T, bool)> {
+        let lower = self.lower.as_ref()?;
+        let start = self.upper_start[i] as usize;
+        if j > i {
+            return Some((self.values[self.offsets[i] + t - start], false));
+        }
+        let k = lower[list.as_csr().0[i] - self.offsets[i] + t];
+        Some((self.values[k as usize], true))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    use sph_neighbours::{BruteForce, NeighbourSearch};
+
+    #[test]
+    fn the_shared_store_gives_each_pair_one_value_from_both_sides() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let domain = Domain::<2>::periodic(Vector::ZERO, Vector::splat(1.0)).unwrap();
+        let x: Vec<Vector<2>> = (0..300)
+            .map(|_| Vector([rng.random_range(0.0..1.0), rng.random_range(0.0..1.0)]))
+            .collect();
+        let radii: Vec<f64> = (0..x.len()).map(|_| rng.random_range(0.05..0.15)).collect();
+        let list = BruteForce.symmetric(&domain, &x, &radii).unwrap();
+        let store = SharedStore::new(&list, |i, j, dx: Vector<2>| (i, j, dx[0]), &domain, &x);
+        let mut pairs = 0;
+        for i in 0..list.len() {
+            for (t, (j, dx)) in list.separations(i, &domain, &x).enumerate() {
+                let ((a, b, stored_dx), mirrored) = store.get(&list, i, t, j).unwrap();
+                assert_eq!(mirrored, j < i);
+                assert_eq!((a, b), (i.min(j), i.max(j)));
+                // Stored from the lower index's side: x_a - x_b.
+                let expected = if mirrored { -dx[0] } else { dx[0] };
+                assert_eq!(stored_dx, expected);
+                pairs += 1;
+            }
+        }
+        assert_eq!(pairs, list.total());
+        assert_eq!(store.values.len(), list.total() / 2);
+    }
 }

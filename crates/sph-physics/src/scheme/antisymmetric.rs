@@ -25,6 +25,7 @@ impl<const D: usize> Scheme<D> for AntisymmetricSph {
     const NAME: &'static str = "sph-antisymmetric";
     const CONSERVES_MOMENTUM: bool = false;
     type Prepared = ();
+    type Shared = ();
 
     #[inline]
     fn pair(
@@ -33,6 +34,7 @@ impl<const D: usize> Scheme<D> for AntisymmetricSph {
         j: &ParticleView<D>,
         g: &PairGeometry<D>,
         pi: f64,
+        _shared: &(),
     ) -> (Vector<D>, f64) {
         let mean = g.mean_gradient();
         let pressure = g.grad_w_i * (j.mass * (j.pressure - i.pressure) / (i.density * j.density));

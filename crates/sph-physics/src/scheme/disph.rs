@@ -66,6 +66,7 @@ impl<const D: usize> Scheme<D> for Disph {
     const CONSERVES_MOMENTUM: bool = true;
     const DENSITY_SUM: DensitySum = DensitySum::MassAndEnergy;
     type Prepared = DisphFactors;
+    type Shared = ();
 
     fn configured(p: &SchemeParameters) -> Self {
         Self { gamma: p.gamma }
@@ -100,6 +101,7 @@ impl<const D: usize> Scheme<D> for Disph {
         j: &ParticleView<D, DisphFactors>,
         g: &PairGeometry<D>,
         pi: f64,
+        _shared: &(),
     ) -> (Vector<D>, f64) {
         let f_i = i.prepared.pressure_factor * (j.internal_energy - i.prepared.grad_h);
         let f_j = j.prepared.pressure_factor * (i.internal_energy - j.prepared.grad_h);

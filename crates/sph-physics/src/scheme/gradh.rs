@@ -29,6 +29,7 @@ impl<const D: usize> Scheme<D> for GradhSph {
     const CONSERVES_MOMENTUM: bool = true;
     /// `P_i / (Omega_i rho_i^2)`.
     type Prepared = f64;
+    type Shared = ();
 
     fn prepare_force(&self, i: usize, p: &Particles<D>, derived: &Derived) -> f64 {
         p.pressure[i] / (derived.omega[i] * p.density[i] * p.density[i])
@@ -41,6 +42,7 @@ impl<const D: usize> Scheme<D> for GradhSph {
         j: &ParticleView<D, f64>,
         g: &PairGeometry<D>,
         pi: f64,
+        _shared: &(),
     ) -> (Vector<D>, f64) {
         let (f_i, f_j) = (i.prepared, j.prepared);
         let mean = g.mean_gradient();

@@ -252,13 +252,25 @@ impl GodunovSph {
     }
 }
 
+/// A pair's Riemann solution along `e_ij`, what both sides of the pair use
+/// (computed once per pair, [`Scheme::SHARES_PAIRS`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StarState {
+    /// The star pressure `P*_ij`.
+    pub pressure: f64,
+    /// The star velocity `u*_ij` along `e_ij` (of the side that holds it).
+    pub velocity: f64,
+}
+
 impl<const D: usize> Scheme<D> for GodunovSph {
     const NAME: &'static str = "gsph";
     const CONSERVES_MOMENTUM: bool = true;
     const NEEDS_GRADIENTS: bool = true;
     const GODUNOV_UPDATE: bool = true;
     const USES_DISSIPATION: bool = false;
+    const SHARES_PAIRS: bool = true;
     type Prepared = ();
+    type Shared = StarState;
 
     fn configured(p: &SchemeParameters) -> Self {
         Self {
@@ -276,6 +288,40 @@ impl<const D: usize> Scheme<D> for GodunovSph {
         self.dt = dt;
     }
 
+    /// The pair's Riemann problem along `e_ij`, left state from `j`, right
+    /// from `i` (reconstructed with MUSCL if configured), solved.
+    #[inline]
+    fn pair_shared(
+        &self,
+        i: &ParticleView<D>,
+        j: &ParticleView<D>,
+        g: &PairGeometry<D>,
+    ) -> StarState {
+        let e = g.dx / g.r;
+        let mut left = PrimitiveState::new(j.density, j.velocity.dot(e), j.pressure);
+        let mut right = PrimitiveState::new(i.density, i.velocity.dot(e), i.pressure);
+        if self.reconstruction == Reconstruction::Muscl {
+            // s* = 0 at the midpoint; only the shifted interface needs the
+            // volumes here.
+            let interface = match self.interface {
+                RiemannInterface::Shifted => self.volumes(i, j, g.r, e).interface,
+                RiemannInterface::Midpoint => 0.0,
+            };
+            self.reconstruct(i, j, g.r, interface, e, &mut left, &mut right);
+        }
+        let (pressure, velocity) = star_state(self.solver, self.gamma, left, right);
+        StarState { pressure, velocity }
+    }
+
+    /// As `j` sees it: the same pressure, the velocity along `e_ji = -e_ij`.
+    #[inline]
+    fn mirror_shared(&self, star: StarState) -> StarState {
+        StarState {
+            pressure: star.pressure,
+            velocity: -star.velocity,
+        }
+    }
+
     #[inline]
     fn pair(
         &self,
@@ -283,15 +329,11 @@ impl<const D: usize> Scheme<D> for GodunovSph {
         j: &ParticleView<D>,
         g: &PairGeometry<D>,
         _pi: f64,
+        star: &StarState,
     ) -> (Vector<D>, f64) {
         let e = g.dx / g.r;
         let volumes = self.volumes(i, j, g.r, e);
-        let mut left = PrimitiveState::new(j.density, j.velocity.dot(e), j.pressure);
-        let mut right = PrimitiveState::new(i.density, i.velocity.dot(e), i.pressure);
-        if self.reconstruction == Reconstruction::Muscl {
-            self.reconstruct(i, j, g.r, volumes.interface, e, &mut left, &mut right);
-        }
-        let (p_star, u_star) = star_state(self.solver, self.gamma, left, right);
+        let (p_star, u_star) = (star.pressure, star.velocity);
         let grad = g.grad_w_i * volumes.with_h_i + g.grad_w_j * volumes.with_h_j;
         let acceleration = grad * (-j.mass * p_star);
         let du = -j.mass * p_star * (u_star * e.dot(grad) - i.velocity.dot(grad));

@@ -172,6 +172,19 @@ pub trait Scheme<const D: usize>: Default + Send + Sync + 'static {
     /// computes once per force pass and the pair terms read.
     type Prepared: Copy + Default + Send + Sync;
 
+    /// What the two sides of a pair share (Godunov SPH's star state), which
+    /// [`pair_shared`](Self::pair_shared) computes once per pair where
+    /// [`SHARES_PAIRS`](Self::SHARES_PAIRS) is set; `()` for the others.
+    type Shared: Copy + Default + Send + Sync;
+
+    /// Whether the force pass computes [`pair_shared`](Self::pair_shared)
+    /// once per pair (from the side of the lower index, then turned into
+    /// the other side's frame by [`mirror_shared`](Self::mirror_shared))
+    /// instead of [`pair`](Self::pair) deriving it from each side. Besides
+    /// halving the work, the two sides then see the same bits, so the pair
+    /// terms are exactly antisymmetric.
+    const SHARES_PAIRS: bool = false;
+
     /// The scheme for these parameters (by default the parameters are not
     /// needed).
     fn configured(_parameters: &SchemeParameters) -> Self {
@@ -205,14 +218,36 @@ pub trait Scheme<const D: usize>: Default + Send + Sync + 'static {
         Self::Prepared::default()
     }
 
+    /// What the pair `(i, j)` shares, in the frame of `i` (`pair.dx` is
+    /// `x_i - x_j`); by default nothing.
+    #[inline]
+    fn pair_shared(
+        &self,
+        _i: &ParticleView<D, Self::Prepared>,
+        _j: &ParticleView<D, Self::Prepared>,
+        _pair: &PairGeometry<D>,
+    ) -> Self::Shared {
+        Self::Shared::default()
+    }
+
+    /// [`pair_shared`](Self::pair_shared) of `(i, j)` as `j` sees it (the
+    /// quantities along `e_ij` change sign); by default unchanged.
+    #[inline]
+    fn mirror_shared(&self, shared: Self::Shared) -> Self::Shared {
+        shared
+    }
+
     /// The contribution of `j` to `(dv_i/dt, du_i/dt)`, with `pi` the
-    /// artificial viscosity `Pi_ij`.
+    /// artificial viscosity `Pi_ij` and `shared` the pair's
+    /// [`pair_shared`](Self::pair_shared) in the frame of `i` (the default
+    /// value unless [`SHARES_PAIRS`](Self::SHARES_PAIRS)).
     fn pair(
         &self,
         i: &ParticleView<D, Self::Prepared>,
         j: &ParticleView<D, Self::Prepared>,
         pair: &PairGeometry<D>,
         pi: f64,
+        shared: &Self::Shared,
     ) -> (Vector<D>, f64);
 
     /// The signal speed of the pair for the CFL condition,

@@ -25,6 +25,7 @@ impl<const D: usize> Scheme<D> for StandardSph {
     const CONSERVES_MOMENTUM: bool = true;
     /// `P_i / rho_i^2`.
     type Prepared = f64;
+    type Shared = ();
 
     fn prepare_force(&self, i: usize, p: &Particles<D>, _derived: &Derived) -> f64 {
         p.pressure[i] / (p.density[i] * p.density[i])
@@ -37,6 +38,7 @@ impl<const D: usize> Scheme<D> for StandardSph {
         j: &ParticleView<D, f64>,
         g: &PairGeometry<D>,
         pi: f64,
+        _shared: &(),
     ) -> (Vector<D>, f64) {
         let a_i = i.prepared + 0.5 * pi;
         let a_j = j.prepared + 0.5 * pi;
