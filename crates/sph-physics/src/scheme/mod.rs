@@ -7,7 +7,9 @@
 //! ([`Scheme::prepare_force`]), the pair interaction of the force pass
 //! ([`Scheme::pair`]: given both particles' state, their separation, the
 //! kernel gradients at `h_i` and `h_j` and the viscosity `Pi_ij`, the
-//! contribution of `j` to `dv_i/dt` and `du_i/dt`), the end of the force
+//! contribution of `j` to `dv_i/dt` and `du_i/dt`; what both sides of a pair
+//! share, such as Godunov SPH's star state, may be computed once per pair,
+//! [`Scheme::pair_shared`]), the end of the force
 //! pass ([`Scheme::finish_energy_rate`]) and the signal speed of the time
 //! step. A scheme may keep per-particle fields of its own
 //! ([`Scheme::fields`]), which the driver stores, permutes, checkpoints and
