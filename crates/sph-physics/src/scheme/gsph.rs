@@ -22,7 +22,7 @@ use sph_core::Vector;
 /// `V_ij^2(h)` is the specific-volume integral: `1/rho_i^2` and `1/rho_j^2`
 /// for the lecture notes' delta-function form, or Inutsuka's linear and
 /// cubic interpolations of `1/rho` along the pair ([`VolumeInterpolation`],
-/// [`Self::volumes`]). `P*_ij`, `u*_ij` come from the exact solver or HLLC, on
+/// `GodunovSph::volumes`). `P*_ij`, `u*_ij` come from the exact solver or HLLC, on
 /// the particles' states or on MUSCL states at the pair's midpoint (or at
 /// Inutsuka's shifted interface `s*_ij`, [`RiemannInterface`]);
 /// `v*_ij = u*_ij e_ij` plus the transverse velocity, which does not enter
