@@ -113,22 +113,24 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
     };
     // Schemes that share a pair's work: computed once, from the side of the
     // lower index, for every pair inside the support.
-    let shared = S::SHARES_PAIRS.then(|| {
-        SharedStore::new(
-            list,
-            |i, j, dx| {
-                let vi = particle_view(p, derived, gradients, &prepared, i);
-                let vj = particle_view(p, derived, gradients, &prepared, j);
-                let r = dx.norm();
-                if r >= support * vi.smoothing_length.max(vj.smoothing_length) || r == 0.0 {
-                    return S::Shared::default();
-                }
-                scheme.pair_shared(&vi, &vj, &geometry_of(&vi, &vj, dx, r))
-            },
-            domain,
-            &p.position,
-        )
-    });
+    let shared = S::SHARES_PAIRS
+        .then(|| {
+            SharedStore::new(
+                list,
+                |i, j, dx| {
+                    let vi = particle_view(p, derived, gradients, &prepared, i);
+                    let vj = particle_view(p, derived, gradients, &prepared, j);
+                    let r = dx.norm();
+                    if r >= support * vi.smoothing_length.max(vj.smoothing_length) || r == 0.0 {
+                        return S::Shared::default();
+                    }
+                    scheme.pair_shared(&vi, &vj, &geometry_of(&vi, &vj, dx, r))
+                },
+                domain,
+                &p.position,
+            )
+        })
+        .flatten();
     let results: Vec<(Vector<D>, f64, f64)> = (0..p.len())
         .into_par_iter()
         .map(|i| {
@@ -164,17 +166,12 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
                     strength: [strength[i], strength[j]],
                 });
                 let pair_shared = match &shared {
-                    Some(store) => store
-                        .get(list, i, t, j)
-                        .map(|(value, mirrored)| {
-                            if mirrored {
-                                scheme.mirror_shared(value)
-                            } else {
-                                value
-                            }
-                        })
-                        // Not a symmetric list: this side computes it.
-                        .unwrap_or_else(|| scheme.pair_shared(&vi, &vj, &geometry)),
+                    Some(store) => match store.get(list, i, t, j) {
+                        (value, true) => scheme.mirror_shared(value),
+                        (value, false) => value,
+                    },
+                    // Not a symmetric list: each side computes it.
+                    None if S::SHARES_PAIRS => scheme.pair_shared(&vi, &vj, &geometry),
                     None => S::Shared::default(),
                 };
                 let (a, e) = scheme.pair(&vi, &vj, &geometry, pi, &pair_shared);
@@ -220,8 +217,8 @@ struct SharedStore<T> {
     offsets: Vec<usize>,
     values: Vec<T>,
     /// For the entries below the diagonal, row by row, the index in `values`
-    /// of the same pair; `None` if the list is not symmetric.
-    lower: Option<Vec<u32>>,
+    /// of the same pair.
+    lower: Vec<u32>,
 }
 
 /// Rows per parallel work item (fixed, so that nothing depends on the
@@ -231,13 +228,15 @@ const ROWS_PER_TASK: usize = 256;
 impl<T: Copy + Default + Send + Sync> SharedStore<T> {
     /// `value(i, j, x_i - x_j)` for every listed pair with `i < j`, in
     /// parallel (each value depends only on its pair, so the store is the
-    /// same for any number of threads).
+    /// same for any number of threads); `None`, before any value is
+    /// computed, if the list is not symmetric (or too long for `u32`
+    /// indices).
     fn new<const D: usize>(
         list: &NeighbourList,
         value: impl Fn(usize, usize, Vector<D>) -> T + Sync,
         domain: &Domain<D>,
         positions: &[Vector<D>],
-    ) -> Self {
+    ) -> Option<Self> {
         let n = list.len();
         let upper_start: Vec<u32> = (0..n)
             .into_par_iter()
@@ -250,6 +249,26 @@ impl<T: Copy + Default + Send + Sync> SharedStore<T> {
             total += list.count(i) - upper_start[i] as usize;
         }
         offsets.push(total);
+        u32::try_from(total).ok()?;
+        // The entries below the diagonal: walking the rows in order, the
+        // pair (i, j) with j > i is the next entry below the diagonal of row
+        // j (row j lists its lower neighbours in increasing order).
+        let lower_offset = |i: usize| list.as_csr().0[i] - offsets[i];
+        let mut lower = vec![u32::MAX; list.total() - total];
+        let mut fill: Vec<usize> = (0..n).map(lower_offset).collect();
+        for i in 0..n {
+            let row = list.neighbours(i);
+            for (t, &j) in row[upper_start[i] as usize..].iter().enumerate() {
+                let j = j as usize;
+                let slot = fill[j];
+                let at = slot - lower_offset(j);
+                if at >= upper_start[j] as usize || list.neighbours(j)[at] as usize != i {
+                    return None;
+                }
+                lower[slot] = (offsets[i] + t) as u32;
+                fill[j] += 1;
+            }
+        }
         let mut values = vec![T::default(); total];
         // Disjoint slices of `values`, one per block of rows.
         let mut blocks = Vec::with_capacity(n.div_ceil(ROWS_PER_TASK));
@@ -271,48 +290,24 @@ impl<T: Copy + Default + Send + Sync> SharedStore<T> {
                 }
             }
         });
-        // The entries below the diagonal: walking the rows in order, the
-        // pair (i, j) with j > i is the next entry below the diagonal of row
-        // j (row j lists its lower neighbours in increasing order).
-        let lower_offset = |i: usize| list.as_csr().0[i] - offsets[i];
-        let mut lower = vec![u32::MAX; list.total() - total];
-        let mut fill: Vec<usize> = (0..n).map(lower_offset).collect();
-        let mut symmetric = u32::try_from(total).is_ok();
-        'rows: for i in 0..n {
-            let row = list.neighbours(i);
-            for (t, &j) in row[upper_start[i] as usize..].iter().enumerate() {
-                let j = j as usize;
-                let slot = fill[j];
-                if slot >= lower_offset(j) + upper_start[j] as usize
-                    || list.neighbours(j)[slot - lower_offset(j)] as usize != i
-                {
-                    symmetric = false;
-                    break 'rows;
-                }
-                lower[slot] = (offsets[i] + t) as u32;
-                fill[j] += 1;
-            }
-        }
-        Self {
+        Some(Self {
             upper_start,
             offsets,
             values,
-            lower: symmetric.then_some(lower),
-        }
+            lower,
+        })
     }
 
     /// The value of the pair of row `i`'s entry `t`, neighbour `j`, and
-    /// whether it was stored from `j`'s side (`j < i`); `None` if the list
-    /// is not symmetric.
+    /// whether it was stored from `j`'s side (`j < i`).
     #[inline(always)]
-    fn get(&self, list: &NeighbourList, i: usize, t: usize, j: usize) -> Option<(T, bool)> {
-        let lower = self.lower.as_ref()?;
-        let start = self.upper_start[i] as usize;
+    fn get(&self, list: &NeighbourList, i: usize, t: usize, j: usize) -> (T, bool) {
         if j > i {
-            return Some((self.values[self.offsets[i] + t - start], false));
+            let start = self.upper_start[i] as usize;
+            return (self.values[self.offsets[i] + t - start], false);
         }
-        let k = lower[list.as_csr().0[i] - self.offsets[i] + t];
-        Some((self.values[k as usize], true))
+        let k = self.lower[list.as_csr().0[i] - self.offsets[i] + t];
+        (self.values[k as usize], true)
     }
 }
 
@@ -332,11 +327,12 @@ mod tests {
             .collect();
         let radii: Vec<f64> = (0..x.len()).map(|_| rng.random_range(0.05..0.15)).collect();
         let list = BruteForce.symmetric(&domain, &x, &radii).unwrap();
-        let store = SharedStore::new(&list, |i, j, dx: Vector<2>| (i, j, dx[0]), &domain, &x);
+        let store =
+            SharedStore::new(&list, |i, j, dx: Vector<2>| (i, j, dx[0]), &domain, &x).unwrap();
         let mut pairs = 0;
         for i in 0..list.len() {
             for (t, (j, dx)) in list.separations(i, &domain, &x).enumerate() {
-                let ((a, b, stored_dx), mirrored) = store.get(&list, i, t, j).unwrap();
+                let ((a, b, stored_dx), mirrored) = store.get(&list, i, t, j);
                 assert_eq!(mirrored, j < i);
                 assert_eq!((a, b), (i.min(j), i.max(j)));
                 // Stored from the lower index's side: x_a - x_b.
@@ -347,5 +343,8 @@ mod tests {
         }
         assert_eq!(pairs, list.total());
         assert_eq!(store.values.len(), list.total() / 2);
+        // Gather lists with unequal radii are not symmetric: no store.
+        let gather = BruteForce.gather(&domain, &x, &radii).unwrap();
+        assert!(SharedStore::new(&gather, |_, _, _: Vector<2>| 0.0, &domain, &x).is_none());
     }
 }

@@ -6,6 +6,7 @@
 use crate::lattice::UnitBox;
 use crate::{ExactState, InitialConditions, Measure, SetupError};
 use sph_core::{Domain, EquationOfState, Particles, Vector};
+use sph_neighbours::{KdTreeSearch, NeighbourSearch};
 
 /// A uniform gas of density `density` and pressure `pressure` in the
 /// periodic box `[-1/2, 1/2]^D`, on a cubic lattice of `resolution` points
@@ -170,65 +171,22 @@ impl Uniform {
 }
 
 /// The smallest minimum-image distance between two of `positions` in the
-/// periodic `domain`, found on a grid of cells of side about `cell` (at
-/// least 3 per axis), each point tested against the points of its own and
-/// the adjacent cells; distances above `cell` may be missed, which is
-/// where the answer is `cell` or more anyway, so the result is
-/// `min(true smallest distance, cell)`.
+/// `domain`, or `cell` if no two are closer than that: the shortest pair of
+/// the gather lists of radius `cell` (the project's neighbour search; NaN
+/// if it refuses the positions).
 fn smallest_separation<const D: usize>(
     domain: &Domain<D>,
     positions: &[Vector<D>],
     cell: f64,
 ) -> f64 {
-    let lower = domain.lower();
-    let size = domain.size();
-    let cells: [usize; D] = core::array::from_fn(|a| ((size[a] / cell).floor() as usize).max(3));
-    let index_of = |x: Vector<D>| -> [usize; D] {
-        core::array::from_fn(|a| {
-            let t = (x[a] - lower[a]) / size[a];
-            ((t * cells[a] as f64).floor() as isize).clamp(0, cells[a] as isize - 1) as usize
-        })
+    let radii = vec![cell; positions.len()];
+    let Ok(list) = KdTreeSearch.gather(domain, positions, &radii) else {
+        return f64::NAN;
     };
-    let flat = |c: [usize; D]| c.iter().zip(&cells).rev().fold(0, |f, (&k, &n)| f * n + k);
-    let total: usize = cells.iter().product();
-    // Counting sort of the points by cell.
-    let mut start = vec![0usize; total + 1];
-    let keys: Vec<usize> = positions
-        .iter()
-        .map(|&x| flat(index_of(domain.wrap(x))))
-        .collect();
-    for &k in &keys {
-        start[k + 1] += 1;
-    }
-    for k in 0..total {
-        start[k + 1] += start[k];
-    }
-    let mut fill = start.clone();
-    let mut sorted = vec![0usize; positions.len()];
-    for (i, &k) in keys.iter().enumerate() {
-        sorted[fill[k]] = i;
-        fill[k] += 1;
-    }
-    let mut best2 = cell * cell;
-    let offsets = 3usize.pow(D as u32);
-    for (i, &x) in positions.iter().enumerate() {
-        let c = index_of(domain.wrap(x));
-        for o in 0..offsets {
-            let mut rest = o;
-            let neighbour: [usize; D] = core::array::from_fn(|a| {
-                let step = rest % 3;
-                rest /= 3;
-                (c[a] + cells[a] + step - 1) % cells[a]
-            });
-            let k = flat(neighbour);
-            for &j in &sorted[start[k]..start[k + 1]] {
-                if j > i {
-                    best2 = best2.min(domain.separation(x, positions[j]).norm_squared());
-                }
-            }
-        }
-    }
-    best2.sqrt()
+    (0..positions.len())
+        .flat_map(|i| list.separations(i, domain, positions))
+        .map(|(_, dx)| dx.norm())
+        .fold(cell, f64::min)
 }
 
 #[cfg(test)]
@@ -301,8 +259,8 @@ mod tests {
                 brute = brute.min(ic.domain.separation(x[i], x[j]).norm());
             }
         }
-        let grid = smallest_separation(&ic.domain, x, 0.1);
-        assert_eq!(grid, brute.min(0.1));
+        let searched = smallest_separation(&ic.domain, x, 0.1);
+        assert_eq!(searched, brute.min(0.1));
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //! `cargo xtask bench` reports as particle-updates per second).
 
 use crate::driver::{Job, check_input, dispatch_job, problem, simulation_parameters};
-use crate::simulation::{PhaseTimes, SimError, Simulation};
+use crate::simulation::{PhaseTimes, Simulation};
 use crate::{Config, RunError};
 use sph_kernels::Kernel;
 use sph_physics::Scheme;
@@ -62,37 +62,18 @@ impl Job for ThroughputJob {
             .map_err(RunError::Initial)?;
         let setup_seconds = start.elapsed().as_secs_f64();
         let (before, rebuilds) = (sim.phase_times(), sim.list_rebuilds());
-        let failed = |sim: &Simulation<D, K, S>, error: SimError| RunError::Failed {
-            error,
-            snapshot: format!("(none: a throughput run writes nothing; step {})", sim.step).into(),
-        };
         for _ in 0..self.steps {
             let allowed = sim.allowed_dt();
             if !(allowed.dt > 0.0 && allowed.dt.is_finite()) {
-                let error = SimError::TimeStepCollapsed {
-                    step: sim.step,
-                    time: sim.time,
-                    dt: allowed.dt,
-                    limiter: allowed.limiter,
-                    id: sim.particles.id[allowed.particle],
-                };
-                return Err(failed(&sim, error));
+                return Err(RunError::Stopped(sim.collapsed(&allowed)));
             }
-            if let Err(error) = sim.advance(allowed.dt) {
-                return Err(failed(&sim, error));
-            }
+            sim.advance(allowed.dt).map_err(RunError::Stopped)?;
         }
-        let after = sim.phase_times();
         Ok(Throughput {
             particles: sim.particles.len(),
             steps: self.steps,
             setup_seconds,
-            times: PhaseTimes {
-                neighbours: after.neighbours - before.neighbours,
-                density: after.density - before.density,
-                force: after.force - before.force,
-                total: after.total - before.total,
-            },
+            times: sim.phase_times() - before,
             rebuilds: sim.list_rebuilds() - rebuilds,
             time: sim.time,
         })

@@ -109,6 +109,10 @@ pub enum RunError {
         /// The final snapshot written.
         snapshot: PathBuf,
     },
+    /// A throughput run ([`crate::throughput`]), which writes nothing,
+    /// failed on the way (exit status 1).
+    #[error("{0} (a throughput run: no state was written)")]
+    Stopped(SimError),
     /// No usable checkpoint or configuration to restart from (exit status 2).
     #[error("cannot restart: {0}")]
     Restart(String),
@@ -901,14 +905,7 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
         let allowed = sim.allowed_dt();
         let (mut dt, limiter) = (allowed.dt, allowed.limiter);
         if !(dt > 1e-14 * t_end) {
-            let id = sim.particles.id[allowed.particle];
-            let error = SimError::TimeStepCollapsed {
-                step: sim.step,
-                time: sim.time,
-                dt,
-                limiter,
-                id,
-            };
+            let error = sim.collapsed(&allowed);
             return Err(fail(&sim, error, snapshot_index, &diagnostics, observer));
         }
         // Land exactly on the next output time (never overshoot it, never

@@ -94,6 +94,19 @@ pub struct PhaseTimes {
     pub total: f64,
 }
 
+impl core::ops::Sub for PhaseTimes {
+    type Output = Self;
+    /// The time spent between two readings (`later - earlier`).
+    fn sub(self, earlier: Self) -> Self {
+        Self {
+            neighbours: self.neighbours - earlier.neighbours,
+            density: self.density - earlier.density,
+            force: self.force - earlier.force,
+            total: self.total - earlier.total,
+        }
+    }
+}
+
 impl PhaseTimes {
     /// What is not neighbours, density or force: the integration, the time
     /// step, the state check.
@@ -355,6 +368,18 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
     /// particle.
     pub fn allowed_dt(&self) -> TimeStep {
         time_step(&self.parameters.time_step, &self.particles, &self.cfl_time)
+    }
+
+    /// The error for an `allowed` step too small to take, naming the step,
+    /// the time, the criterion and the particle.
+    pub fn collapsed(&self, allowed: &TimeStep) -> SimError {
+        SimError::TimeStepCollapsed {
+            step: self.step,
+            time: self.time,
+            dt: allowed.dt,
+            limiter: allowed.limiter,
+            id: self.particles.id[allowed.particle],
+        }
     }
 
     /// Advances by `dt` with the configured integrator, then checks the
