@@ -242,7 +242,7 @@ pub fn density_pass<K: Kernel, S: NeighbourSearch<D>, const D: usize>(
         let current: &NeighbourList = given.map_or(&list, |(l, _)| l);
         let solved: Vec<(usize, Solve)> = pending
             .par_iter()
-            .map_init(Vec::new, |pairs, &i| {
+            .map_init(Candidates::default, |pairs, &i| {
                 (
                     i,
                     solve_one::<K, D>(
@@ -319,6 +319,58 @@ pub fn density_pass<K: Kernel, S: NeighbourSearch<D>, const D: usize>(
     Ok(stats)
 }
 
+/// The candidates of one particle's density sum, as two arrays (scratch
+/// space reused between particles).
+#[derive(Default)]
+struct Candidates {
+    distance: Vec<f64>,
+    mass: Vec<f64>,
+}
+
+/// Independent partial sums of [`Candidates::sums`]: the additions of one
+/// lane do not wait for the others', and the loop vectorises. The lanes are
+/// fixed, so the result does not depend on the number of threads.
+const LANES: usize = 4;
+
+impl Candidates {
+    #[inline]
+    fn clear(&mut self) {
+        self.distance.clear();
+        self.mass.clear();
+    }
+
+    #[inline]
+    fn push(&mut self, r: f64, m: f64) {
+        self.distance.push(r);
+        self.mass.push(m);
+    }
+
+    /// `sum_j m_j f(q_j)` and `sum_j m_j (D f + q f')(q_j)` with
+    /// `q_j = r_j / h` ([`Kernel::density_terms`]), in [`LANES`] partial
+    /// sums added at the end.
+    #[inline(always)]
+    fn sums<K: Kernel, const D: usize>(&self, inv_h: f64) -> (f64, f64) {
+        let mut f = [0.0; LANES];
+        let mut g = [0.0; LANES];
+        let r = self.distance.chunks_exact(LANES);
+        let m = self.mass.chunks_exact(LANES);
+        let (r_rest, m_rest) = (r.remainder(), m.remainder());
+        for (r, m) in r.zip(m) {
+            for k in 0..LANES {
+                let (fk, gk) = K::density_terms::<D>(r[k] * inv_h);
+                f[k] += m[k] * fk;
+                g[k] += m[k] * gk;
+            }
+        }
+        for (k, (&r, &m)) in r_rest.iter().zip(m_rest).enumerate() {
+            let (fk, gk) = K::density_terms::<D>(r * inv_h);
+            f[k] += m * fk;
+            g[k] += m * gk;
+        }
+        ((f[0] + f[1]) + (f[2] + f[3]), (g[0] + g[1]) + (g[2] + g[3]))
+    }
+}
+
 /// Solves for `h_i` using the neighbours of `i` in `list`, which cover every
 /// `j` within `support * h_max`; `pairs` is scratch space (reused between
 /// particles, so that the pass does not allocate per particle).
@@ -331,7 +383,7 @@ fn solve_one<K: Kernel, const D: usize>(
     h_max: f64,
     h_guess: f64,
     parameters: &DensityParameters,
-    pairs: &mut Vec<(f64, f64)>,
+    pairs: &mut Candidates,
 ) -> Solve {
     if !(h_max > 0.0) {
         // The list covers nothing around i (e.g. a candidate list whose
@@ -344,12 +396,12 @@ fn solve_one<K: Kernel, const D: usize>(
     // zero, whatever the rounding of r^2).
     let reach2 = (K::SUPPORT * h_max).powi(2) * (1.0 + 1e-9);
     pairs.clear();
-    pairs.extend(
-        list.separations(i, domain, &p.position)
-            .map(|(j, dx)| (dx.norm_squared(), j))
-            .filter(|&(r2, _)| r2 < reach2)
-            .map(|(r2, j)| (r2.sqrt(), p.mass[j])),
-    );
+    for (j, dx) in list.separations(i, domain, &p.position) {
+        let r2 = dx.norm_squared();
+        if r2 < reach2 {
+            pairs.push(r2.sqrt(), p.mass[j]);
+        }
+    }
     let pairs = &*pairs;
     // rho(h) and d rho / dh, self term included.
     // rho(h) = sigma/h^D sum_j m_j f(q_j) and
@@ -357,19 +409,17 @@ fn solve_one<K: Kernel, const D: usize>(
     // included: one shape evaluation per neighbour, the factors once.
     let sums = |h: f64| {
         let inv_h = 1.0 / h;
+        let (sum_f, sum_g) = pairs.sums::<K, D>(inv_h);
         let (f0, g0) = K::density_terms::<D>(0.0);
-        let (mut sum_f, mut sum_g) = (m_i * f0, m_i * g0);
-        for &(r, m) in pairs.iter() {
-            let (f, g) = K::density_terms::<D>(r * inv_h);
-            sum_f += m * f;
-            sum_g += m * g;
-        }
         let scale = K::scale::<D>(h);
-        (scale * sum_f, -scale * inv_h * sum_g)
+        (
+            scale * (m_i * f0 + sum_f),
+            -scale * inv_h * (m_i * g0 + sum_g),
+        )
     };
     match parameters.smoothing_length {
         SmoothingLength::FixedNeighbours { count } => {
-            let mut distances: Vec<f64> = pairs.iter().map(|&(r, _)| r).collect();
+            let mut distances: Vec<f64> = pairs.distance.clone();
             // The list holds every j within support * h_max; if fewer than
             // count + 1 are that close, the (count+1)-th nearest may be farther.
             let inside = distances
@@ -411,7 +461,14 @@ fn solve_one<K: Kernel, const D: usize>(
                     hi = h;
                 }
                 let mut next = h - gh / dg;
-                if !(next > lo && next < hi) {
+                // A Newton step below the tolerance is convergence, tested
+                // before the bracket: at the root, g may round to either
+                // side of zero, so the step can land on the end of the
+                // bracket just set to h, which is no reason to bisect (that
+                // took up to 20 more evaluations for one particle in ten).
+                let converged = (next - h).abs() <= parameters.tolerance * h;
+                let inside = next > lo && next < hi;
+                if !(converged || inside) {
                     if hi == h_max && !max_checked {
                         max_checked = true;
                         let below = if h == h_max {
@@ -425,7 +482,7 @@ fn solve_one<K: Kernel, const D: usize>(
                     }
                     next = 0.5 * (lo + hi);
                 }
-                if (next - h).abs() <= parameters.tolerance * h {
+                if converged || (next - h).abs() <= parameters.tolerance * h {
                     let omega = 1.0 + h / (D as f64 * rho) * drho;
                     return Solve::Done {
                         h,

@@ -86,6 +86,39 @@ fn consistent<K: Kernel, const D: usize>(kernel: K, seed: u64, n: usize) {
     }
 }
 
+/// Started at its own root, the iteration stops at the first evaluation's
+/// Newton step (below the tolerance): at the root `g(h)` rounds to either
+/// side of zero, and taking that as a bracket end to bisect from cost up to
+/// 20 more evaluations for about one particle in ten before the convergence
+/// test came first.
+#[test]
+fn an_iteration_started_at_its_root_stops_at_once() {
+    fn check<K: Kernel, const D: usize>(kernel: K, n: usize) {
+        let (mut p, domain) = random_set::<D>(7, n);
+        let mut derived = Derived::new(n);
+        let parameters = DensityParameters::from_eta(kernel.recommended_eta());
+        density(&mut p, &mut derived, &domain, kernel, &parameters).unwrap();
+        let solved = p.smoothing_length.clone();
+        let stats = density(&mut p, &mut derived, &domain, kernel, &parameters).unwrap();
+        assert!(
+            stats.max_iterations <= 2,
+            "{} {D}D: {} iterations from the root",
+            K::NAME,
+            stats.max_iterations
+        );
+        for (h, h0) in p.smoothing_length.iter().zip(&solved) {
+            assert!(
+                (h - h0).abs() <= 1e-10 * h0,
+                "{D}D: h moved from {h0} to {h}"
+            );
+        }
+    }
+    check::<_, 1>(CubicSpline, 300);
+    check::<_, 2>(WendlandC2, 600);
+    check::<_, 3>(QuinticSpline, 1500);
+    check::<_, 3>(CubicSpline, 1500);
+}
+
 #[test]
 fn smoothing_length_is_consistent_with_density_in_every_dimension() {
     for seed in 0..3 {
