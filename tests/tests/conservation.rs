@@ -84,6 +84,7 @@ fn random_set<const D: usize, K: Kernel>(
         description: "alpha",
         unit: sph_core::UnitExponents::NONE,
         initial: 1.0,
+        written: true,
     };
     p.extra.declare(&alpha, n);
     for a in p.extra.get_mut(VISCOSITY_ALPHA).unwrap() {

@@ -43,6 +43,10 @@ pub struct FieldSpec {
     pub unit: UnitExponents,
     /// The value a particle starts with.
     pub initial: f64,
+    /// Whether snapshots write it (false for state that only the run
+    /// itself reads, such as the start of the next `h` iteration; it is
+    /// still reordered and checkpointed).
+    pub written: bool,
 }
 
 /// One stored field: its name, the value new particles get, and one value
@@ -57,6 +61,8 @@ pub struct ExtraField {
     pub unit: UnitExponents,
     /// The value a particle pushed later starts with.
     pub initial: f64,
+    /// Whether snapshots write it ([`FieldSpec::written`]).
+    pub written: bool,
     /// One value per particle, indexed as the particles.
     pub values: Vec<f64>,
 }
@@ -72,6 +78,12 @@ impl ExtraFields {
     /// The fields, in the order of declaration.
     pub fn iter(&self) -> impl Iterator<Item = &ExtraField> {
         self.fields.iter()
+    }
+
+    /// The fields that snapshots write ([`FieldSpec::written`]), in the
+    /// order of declaration.
+    pub fn written(&self) -> impl Iterator<Item = &ExtraField> {
+        self.fields.iter().filter(|f| f.written)
     }
 
     /// The number of fields.
@@ -109,6 +121,7 @@ impl ExtraFields {
                 description: spec.description.to_owned(),
                 unit: spec.unit,
                 initial: spec.initial,
+                written: spec.written,
                 values: vec![spec.initial; n],
             });
         }
@@ -153,6 +166,7 @@ mod tests {
             description: "viscosity coefficient",
             unit: UnitExponents::NONE,
             initial: 1.5,
+            written: true,
         };
         fields.declare(&spec, 2);
         fields.get_mut("alpha").unwrap()[1] = 0.25;

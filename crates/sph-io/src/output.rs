@@ -158,7 +158,7 @@ pub fn write_vtu_snapshot<const D: usize>(
         .map(|(name, values)| (name.to_owned(), values));
         let declared = particles
             .extra
-            .iter()
+            .written()
             .map(|f| (camel_case(&f.name), &f.values));
         for (name, values) in fixed.into_iter().chain(declared) {
             writeln!(
@@ -195,7 +195,7 @@ pub fn write_csv_snapshot<const D: usize>(path: &Path, particles: &Particles<D>)
         header.extend(AXES[..D].iter().map(|a| (*a).to_owned()));
         header.extend(AXES[..D].iter().map(|a| format!("v{a}")));
         header.extend(["mass", "rho", "u", "p", "h"].map(str::to_owned));
-        header.extend(particles.extra.iter().map(|f| f.name.clone()));
+        header.extend(particles.extra.written().map(|f| f.name.clone()));
         writeln!(out, "{}", header.join(","))?;
         for i in id_order(particles) {
             write!(out, "{}", particles.id[i])?;
@@ -214,7 +214,7 @@ pub fn write_csv_snapshot<const D: usize>(path: &Path, particles: &Particles<D>)
                 particles.pressure[i],
                 particles.smoothing_length[i]
             )?;
-            for field in particles.extra.iter() {
+            for field in particles.extra.written() {
                 write!(out, ",{:e}", field.values[i])?;
             }
             writeln!(out)?;

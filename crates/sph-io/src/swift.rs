@@ -425,7 +425,7 @@ pub fn write_hdf5_snapshot<const D: usize>(
         let ds = gas.create_dataset(name).with_f64_data(&scalar(values));
         dataset_attrs(ds, unit, description);
     }
-    for field in particles.extra.iter() {
+    for field in particles.extra.written() {
         let ds = gas
             .create_dataset(&camel_case(&field.name))
             .with_f64_data(&scalar(&field.values));

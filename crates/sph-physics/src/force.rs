@@ -27,6 +27,12 @@ pub struct ForceOutput {
     /// `h_i / c_i` for the particle alone): the CFL time scale before the
     /// Courant factor.
     pub cfl_time: Vec<f64>,
+    /// `drho_i/dt = (1/Omega_i) sum_j m_j (v_i - v_j) . grad_i W_ij(h_i)`:
+    /// the time derivative of the density sum (Price 2012, section 2.5;
+    /// Monaghan 2005, section 2.4), from the pairs the pass visits anyway.
+    /// What the next density pass's `h` iteration starts from
+    /// (`dh/dt = -h drho/dt / (D rho)`); not used in the equations.
+    pub density_rate: Vec<f64>,
 }
 
 /// The state of particle `k` as the pair interaction reads it. Always
@@ -131,13 +137,14 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
             )
         })
         .flatten();
-    let results: Vec<(Vector<D>, f64, f64)> = (0..p.len())
+    let results: Vec<(Vector<D>, f64, f64, f64)> = (0..p.len())
         .into_par_iter()
         .map(|i| {
             let vi = particle_view(p, derived, gradients, &prepared, i);
             let mut acceleration = Vector::ZERO;
             let mut du = 0.0;
             let mut cfl = vi.smoothing_length / vi.sound_speed;
+            let mut density_rate = 0.0;
             for (t, (j, dx)) in list.separations(i, domain, &p.position).enumerate() {
                 let vj = particle_view(p, derived, gradients, &prepared, j);
                 let r = dx.norm();
@@ -155,6 +162,7 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
                     continue;
                 }
                 let geometry = geometry_of(&vi, &vj, dx, r);
+                density_rate += vj.mass * dv.dot(geometry.grad_w_i);
                 cfl = cfl.min(length / scheme.signal_speed(&vi, &vj, &geometry));
                 let pi = dissipation.viscosity.pi(&ViscosityPair {
                     dx,
@@ -190,16 +198,18 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
                         });
                 }
             }
-            (acceleration, du, cfl)
+            (acceleration, du, cfl, density_rate / vi.omega)
         })
         .collect();
     let mut output = ForceOutput {
         cfl_time: Vec::with_capacity(results.len()),
+        density_rate: Vec::with_capacity(results.len()),
     };
-    for (i, (a, du, cfl)) in results.into_iter().enumerate() {
+    for (i, (a, du, cfl, density_rate)) in results.into_iter().enumerate() {
         particles.acceleration[i] = a;
         particles.internal_energy_rate[i] = du;
         output.cfl_time.push(cfl);
+        output.density_rate.push(density_rate);
     }
     output
 }

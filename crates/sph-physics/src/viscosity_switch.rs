@@ -107,6 +107,7 @@ impl ViscositySwitch {
             description: "artificial viscosity coefficient alpha_i (time-dependent switch)",
             unit: UnitExponents::NONE,
             initial,
+            written: true,
         };
         match self {
             ViscositySwitch::Constant => Vec::new(),
@@ -118,6 +119,7 @@ impl ViscositySwitch {
                     description: "velocity divergence of the previous step (1/time)",
                     unit: UnitExponents::PER_TIME,
                     initial: f64::NAN,
+                    written: true,
                 },
             ],
         }

@@ -17,7 +17,7 @@
 //! bits of the sums in 2D and 3D and then the next rebuild steps.
 //!
 //! File `checkpoint_SSSSSSSSSS.bin` (`S` the step), little-endian: the magic
-//! `SPHCKPT3`, then the fields in [`Checkpoint::encode`]'s order, then an
+//! `SPHCKPT4`, then the fields in [`Checkpoint::encode`]'s order, then an
 //! FNV-1a 64-bit hash of everything before it. It is written under a
 //! temporary name and renamed into place; the newest two are kept, so a
 //! damaged newest file (a disk error) still leaves one to restart from.
@@ -27,7 +27,7 @@ use sph_io::DiagnosticsRow;
 use sph_neighbours::VerletState;
 use std::path::{Path, PathBuf};
 
-const MAGIC: &[u8; 8] = b"SPHCKPT3";
+const MAGIC: &[u8; 8] = b"SPHCKPT4";
 
 /// A run's state between two steps.
 #[derive(Clone, Debug, PartialEq)]
@@ -194,7 +194,8 @@ impl<const D: usize> Checkpoint<D> {
         w.vectors(&p.acceleration);
         w.f64s(&p.internal_energy_rate);
         // The declared fields: count, then name, description, unit
-        // exponents, initial value and N values each.
+        // exponents, initial value, whether snapshots write it (one byte)
+        // and N values each.
         w.u64(p.extra.len() as u64);
         for field in p.extra.iter() {
             w.text(&field.name);
@@ -202,6 +203,7 @@ impl<const D: usize> Checkpoint<D> {
             let u = field.unit;
             w.0.extend_from_slice(&[u.mass, u.length, u.time].map(|e| e as u8));
             w.f64(field.initial);
+            w.0.push(u8::from(field.written));
             w.f64s(&field.values);
         }
         w.u64(self.cfl_time.len() as u64);
@@ -280,12 +282,14 @@ impl<const D: usize> Checkpoint<D> {
             let e = r.take(3)?;
             let unit = UnitExponents::new(e[0] as i8, e[1] as i8, e[2] as i8);
             let initial = r.f64()?;
+            let written = r.take(1)?[0] != 0;
             let values = r.f64s(n)?;
             p.extra.insert(ExtraField {
                 name,
                 description,
                 unit,
                 initial,
+                written,
                 values,
             });
         }
@@ -418,6 +422,7 @@ mod tests {
             description: "alpha".into(),
             unit: UnitExponents::PER_TIME,
             initial: 1.0,
+            written: false,
             values: vec![0.1, 0.2, 0.3, 0.4, f64::NAN],
         });
         Checkpoint {

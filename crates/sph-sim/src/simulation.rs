@@ -1,14 +1,26 @@
 //! The state of a run and one time step.
 
-use sph_core::{Domain, EquationOfState, FieldSpec, IdealGas, ParticleError, Particles};
+use sph_core::{
+    Domain, EquationOfState, FieldSpec, IdealGas, ParticleError, Particles, UnitExponents,
+};
 use sph_kernels::Kernel;
 use sph_neighbours::{KdTreeSearch, ListKind, NeighbourError, VerletLists, VerletState};
 use sph_physics::timestep::{Limiter, TimeStep, TimeStepParameters, time_step};
 use sph_physics::{
     CflLength, DensityError, DensityParameters, Derived, Dissipation, Gradients, Scheme,
-    density_pass, force_pass, gradient_pass,
+    SmoothingLength, density_pass, force_pass, gradient_pass,
 };
 use std::time::Instant;
+
+/// `dh/dt` of the last force pass, the start of the next `h` iteration
+/// (kept per particle, so that a restart starts it from the same value).
+pub(crate) const SMOOTHING_LENGTH_RATE: FieldSpec = FieldSpec {
+    name: "smoothing_length_rate",
+    description: "dh/dt from the continuity equation at the last force pass: the start of the next h iteration",
+    unit: UnitExponents::new(0, 1, -1),
+    initial: 0.0,
+    written: false,
+};
 
 /// The time integrator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -244,13 +256,59 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
     }
 
     /// The per-particle fields of the scheme and of the dissipation it
-    /// takes, which the particles carry in [`Particles::extra`].
+    /// takes, and [`SMOOTHING_LENGTH_RATE`] where `h` follows the density,
+    /// which the particles carry in [`Particles::extra`].
     pub fn fields(&self) -> Vec<FieldSpec> {
         let mut fields = self.scheme.fields();
         if S::USES_DISSIPATION {
             fields.extend(self.parameters.dissipation.fields());
         }
+        if self.h_follows_density() {
+            fields.push(SMOOTHING_LENGTH_RATE);
+        }
         fields
+    }
+
+    fn h_follows_density(&self) -> bool {
+        matches!(
+            self.parameters.density.smoothing_length,
+            SmoothingLength::FromDensity { .. }
+        )
+    }
+
+    /// Moves each `h` along its `dh/dt` of the last force pass over the step
+    /// being taken, as the start of the next `h` iteration (SWIFT and
+    /// Gadget drift `h` likewise): from a start that is off by `O(dt^2)`
+    /// instead of `O(dt)`, Newton-Raphson needs one evaluation of the sums
+    /// less. The relative change is limited to 1/2 (a guess only: the
+    /// iteration finds the same root from any start in its bracket).
+    fn predict_smoothing_lengths(&mut self) {
+        let dt = self.step_dt;
+        let p = &mut self.particles;
+        let Some(rate) = p.extra.get(SMOOTHING_LENGTH_RATE.name) else {
+            return;
+        };
+        if dt == 0.0 {
+            return;
+        }
+        for (h, &rate) in p.smoothing_length.iter_mut().zip(rate) {
+            let change = rate * dt / *h;
+            if change.is_finite() {
+                *h *= 1.0 + change.clamp(-0.5, 0.5);
+            }
+        }
+    }
+
+    /// Stores `dh/dt = -h drho/dt / (D rho)` (from `h = eta (m/rho)^(1/D)`)
+    /// of the force pass just made.
+    fn store_smoothing_length_rates(&mut self, density_rate: &[f64]) {
+        let p = &mut self.particles;
+        let (h, rho) = (&p.smoothing_length, &p.density);
+        if let Some(rate) = p.extra.get_mut(SMOOTHING_LENGTH_RATE.name) {
+            for (i, out) in rate.iter_mut().enumerate() {
+                *out = -h[i] * density_rate[i] / (D as f64 * rho[i]);
+            }
+        }
     }
 
     /// The CFL time scales of the last force pass (what a checkpoint keeps).
@@ -298,6 +356,7 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
         // The force lists at the current h double as the density pass's
         // candidates: where they cover the new h, it needs no search.
         let start = Instant::now();
+        self.predict_smoothing_lengths();
         self.lists.update(
             &self.search,
             &self.domain,
@@ -360,6 +419,7 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
             self.lists.list(),
         );
         self.cfl_time = out.cfl_time;
+        self.store_smoothing_length_rates(&out.density_rate);
         self.times.force += seconds(start);
         Ok(())
     }
