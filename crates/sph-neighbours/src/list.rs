@@ -130,6 +130,12 @@ impl NeighbourList {
     /// `i` in the result if `j` was one of `i` or `i` one of `j`. Applied to
     /// gather lists (`r < R_i`) it gives the symmetric lists
     /// (`r < max(R_i, R_j)`).
+    ///
+    /// Written straight into one array: the merged rows are counted first
+    /// (a merge of two sorted rows costs little next to the search), then
+    /// filled in parallel, so that besides these lists only their transpose
+    /// and the result exist at once (one list fewer than building the rows
+    /// in pieces and joining them).
     pub fn symmetrised(&self) -> NeighbourList {
         let n = self.len();
         // Transpose by counting sort; walking i in order keeps each transposed
@@ -149,26 +155,66 @@ impl NeighbourList {
                 fill[j as usize] += 1;
             }
         }
-        // Merge the two sorted rows of every particle, dropping pairs found
-        // from both sides.
-        NeighbourList::from_sorted_rows(n, |i, out| {
-            let (mut a, mut b) = (
+        drop(fill);
+        // The two sorted rows of i, whose merge is its row of the result.
+        let rows = |i: usize| {
+            (
                 self.neighbours(i),
                 &t_indices[t_offsets[i]..t_offsets[i + 1]],
-            );
-            while let (Some(&x), Some(&y)) = (a.first(), b.first()) {
-                out.push(x.min(y));
-                if x <= y {
-                    a = &a[1..];
-                }
-                if y <= x {
-                    b = &b[1..];
-                }
+            )
+        };
+        let counts: Vec<usize> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let (a, b) = rows(i);
+                let mut count = 0;
+                merge_sorted(a, b, |_| count += 1);
+                count
+            })
+            .collect();
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0);
+        for c in counts {
+            offsets.push(offsets[offsets.len() - 1] + c);
+        }
+        let mut indices = vec![0u32; offsets[n]];
+        // Disjoint slices of `indices`, one per block of CHUNK rows.
+        let mut blocks = Vec::with_capacity(n.div_ceil(CHUNK));
+        let mut rest = indices.as_mut_slice();
+        for b in 0..n.div_ceil(CHUNK) {
+            let range = b * CHUNK..((b + 1) * CHUNK).min(n);
+            let (block, tail) = rest.split_at_mut(offsets[range.end] - offsets[range.start]);
+            blocks.push((range, block));
+            rest = tail;
+        }
+        blocks.into_par_iter().for_each(|(range, block)| {
+            let mut k = 0;
+            for i in range {
+                let (a, b) = rows(i);
+                merge_sorted(a, b, |j| {
+                    block[k] = j;
+                    k += 1;
+                });
             }
-            out.extend_from_slice(a);
-            out.extend_from_slice(b);
-        })
+        });
+        NeighbourList { offsets, indices }
     }
+}
+
+/// Calls `out` with each entry of the union of two sorted rows without
+/// duplicates, in increasing order (an entry in both rows once).
+#[inline]
+fn merge_sorted(mut a: &[u32], mut b: &[u32], mut out: impl FnMut(u32)) {
+    while let (Some(&x), Some(&y)) = (a.first(), b.first()) {
+        out(x.min(y));
+        if x <= y {
+            a = &a[1..];
+        }
+        if y <= x {
+            b = &b[1..];
+        }
+    }
+    a.iter().chain(b).for_each(|&j| out(j));
 }
 
 /// The neighbours of one particle with their separations `x_i - x_j`
