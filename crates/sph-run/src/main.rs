@@ -9,9 +9,10 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use sph_io::{Config, ConfigError, apply_override, parse_config, presets};
 use sph_sim::{Observer, RunError, StepReport};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 // kiddo allocates per query; glibc malloc serialises that across threads.
 #[global_allocator]
@@ -371,17 +372,27 @@ fn report(result: Result<sph_sim::RunSummary, RunError>) -> Result<PathBuf, Fail
 }
 
 /// The progress bar: simulation time against `t_end`, with step, time step
-/// and the estimated time left.
+/// and the estimated time left. Where stderr is not a terminal (a batch job
+/// writing to a log file) the bar cannot draw, so the same news goes there
+/// as plain lines: the start, each snapshot and checkpoint, and the step
+/// every [`LOG_INTERVAL`].
 struct Progress {
     bar: Option<ProgressBar>,
+    /// The plain-line log and when it last printed a step.
+    log: Option<Instant>,
 }
 
 const TICKS: u64 = 10_000;
 
+/// How often the plain-line log reports the step.
+const LOG_INTERVAL: Duration = Duration::from_secs(30);
+
 impl Progress {
     fn new(quiet: bool) -> Self {
+        let log = !quiet && !std::io::stderr().is_terminal();
         Self {
-            bar: (!quiet).then(ProgressBar::hidden),
+            bar: (!quiet && !log).then(ProgressBar::hidden),
+            log: log.then(Instant::now),
         }
     }
 
@@ -390,10 +401,18 @@ impl Progress {
             bar.finish_and_clear();
         }
     }
+
+    /// A line in the plain-line log, if that is where progress goes.
+    fn log(&self, line: impl FnOnce() -> String) {
+        if self.log.is_some() {
+            eprintln!("{}", line());
+        }
+    }
 }
 
 impl Observer for Progress {
     fn started(&mut self, particles: usize, dimension: usize) {
+        self.log(|| format!("{particles} particles in {dimension}D"));
         if let Some(bar) = &mut self.bar {
             *bar = ProgressBar::new(TICKS);
             bar.set_style(
@@ -408,6 +427,20 @@ impl Observer for Progress {
     }
 
     fn step(&mut self, r: &StepReport) {
+        if let Some(last) = &mut self.log
+            && last.elapsed() >= LOG_INTERVAL
+        {
+            *last = Instant::now();
+            eprintln!(
+                "t = {:.4e} / {:.4e} ({:.1}%), step {}, dt = {:.3e} ({:?})",
+                r.time,
+                r.t_end,
+                100.0 * r.time / r.t_end,
+                r.step,
+                r.dt,
+                r.limiter
+            );
+        }
         if let Some(bar) = &self.bar {
             bar.set_position(((r.time / r.t_end) * TICKS as f64) as u64);
             bar.set_message(format!(
@@ -418,12 +451,14 @@ impl Observer for Progress {
     }
 
     fn snapshot(&mut self, path: &Path, time: f64) {
+        self.log(|| format!("t = {time:.4e}: wrote {}", path.display()));
         if let Some(bar) = &self.bar {
             bar.println(format!("t = {time:.4e}: wrote {}", path.display()));
         }
     }
 
     fn checkpoint(&mut self, path: &Path, time: f64) {
+        self.log(|| format!("t = {time:.4e}: checkpoint {}", path.display()));
         if let Some(bar) = &self.bar {
             bar.println(format!("t = {time:.4e}: checkpoint {}", path.display()));
         }
