@@ -278,9 +278,9 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
 
     /// Moves each `h` along its `dh/dt` of the last force pass over the step
     /// being taken, as the start of the next `h` iteration (SWIFT and
-    /// Gadget drift `h` likewise): from a start that is off by `O(dt^2)`
-    /// instead of `O(dt)`, Newton-Raphson needs one evaluation of the sums
-    /// less. The relative change is limited to 1/2 (a guess only: the
+    /// Gadget drift `h` likewise): Newton-Raphson then starts closer to the
+    /// root (on the jittered `uniform` box about 2e-4 away instead of
+    /// 1.5e-3). The relative change is limited to 1/2 (a guess only: the
     /// iteration finds the same root from any start in its bracket).
     fn predict_smoothing_lengths(&mut self) {
         let dt = self.step_dt;
