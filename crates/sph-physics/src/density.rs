@@ -328,8 +328,9 @@ struct Candidates {
 }
 
 /// Independent partial sums of [`Candidates::sums`]: the additions of one
-/// lane do not wait for the others', and the loop vectorises. The lanes are
-/// fixed, so the result does not depend on the number of threads.
+/// lane do not wait for the others' (3% fewer instructions than one sum;
+/// the compiler packs only part of the loop into vector instructions). The
+/// lanes are fixed, so the result does not depend on the number of threads.
 const LANES: usize = 4;
 
 impl Candidates {
