@@ -45,6 +45,6 @@ mod verlet;
 pub use brute_force::BruteForce;
 pub use error::NeighbourError;
 pub use kdtree::{KdTreeSearch, PeriodicKdTree};
-pub use list::{NeighbourList, Separations};
+pub use list::{NeighbourList, Separations, row_blocks};
 pub use search::{ListKind, NeighbourSearch, validate_inputs};
 pub use verlet::{VerletLists, VerletState};

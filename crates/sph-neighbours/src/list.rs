@@ -1,6 +1,7 @@
 //! Compressed neighbour lists.
 
 use crate::search::CHUNK;
+use core::ops::Range;
 use rayon::prelude::*;
 use sph_core::{Domain, Vector};
 
@@ -178,27 +179,41 @@ impl NeighbourList {
             offsets.push(offsets[offsets.len() - 1] + c);
         }
         let mut indices = vec![0u32; offsets[n]];
-        // Disjoint slices of `indices`, one per block of CHUNK rows.
-        let mut blocks = Vec::with_capacity(n.div_ceil(CHUNK));
-        let mut rest = indices.as_mut_slice();
-        for b in 0..n.div_ceil(CHUNK) {
-            let range = b * CHUNK..((b + 1) * CHUNK).min(n);
-            let (block, tail) = rest.split_at_mut(offsets[range.end] - offsets[range.start]);
-            blocks.push((range, block));
-            rest = tail;
-        }
-        blocks.into_par_iter().for_each(|(range, block)| {
-            let mut k = 0;
-            for i in range {
-                let (a, b) = rows(i);
-                merge_sorted(a, b, |j| {
-                    block[k] = j;
-                    k += 1;
-                });
-            }
-        });
+        row_blocks(&offsets, &mut indices, CHUNK)
+            .into_par_iter()
+            .for_each(|(range, block)| {
+                let mut k = 0;
+                for i in range {
+                    let (a, b) = rows(i);
+                    merge_sorted(a, b, |j| {
+                        block[k] = j;
+                        k += 1;
+                    });
+                }
+            });
         NeighbourList { offsets, indices }
     }
+}
+
+/// Splits `values`, stored row by row (row `i` at
+/// `offsets[i]..offsets[i + 1]`, `offsets[0] = 0`), into disjoint slices of
+/// `rows_per_block` rows each, with their rows: work items that fill the
+/// rows in parallel, fixed by the rows alone (not by the number of threads).
+pub fn row_blocks<'a, T>(
+    offsets: &[usize],
+    values: &'a mut [T],
+    rows_per_block: usize,
+) -> Vec<(Range<usize>, &'a mut [T])> {
+    let n = offsets.len().saturating_sub(1);
+    let mut blocks = Vec::with_capacity(n.div_ceil(rows_per_block));
+    let mut rest = values;
+    for b in 0..n.div_ceil(rows_per_block) {
+        let rows = b * rows_per_block..((b + 1) * rows_per_block).min(n);
+        let (block, tail) = rest.split_at_mut(offsets[rows.end] - offsets[rows.start]);
+        blocks.push((rows, block));
+        rest = tail;
+    }
+    blocks
 }
 
 /// Calls `out` with each entry of the union of two sorted rows without

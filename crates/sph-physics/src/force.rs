@@ -8,7 +8,7 @@ use crate::{Derived, Dissipation};
 use rayon::prelude::*;
 use sph_core::{Domain, Particles, Vector};
 use sph_kernels::Kernel;
-use sph_neighbours::NeighbourList;
+use sph_neighbours::{NeighbourList, row_blocks};
 
 /// How the CFL condition measures the pair's length scale (lecture notes,
 /// "CFL Condition").
@@ -280,26 +280,19 @@ impl<T: Copy + Default + Send + Sync> SharedStore<T> {
             }
         }
         let mut values = vec![T::default(); total];
-        // Disjoint slices of `values`, one per block of rows.
-        let mut blocks = Vec::with_capacity(n.div_ceil(ROWS_PER_TASK));
-        let mut rest = values.as_mut_slice();
-        for b in 0..n.div_ceil(ROWS_PER_TASK) {
-            let rows = b * ROWS_PER_TASK..((b + 1) * ROWS_PER_TASK).min(n);
-            let (block, tail) = rest.split_at_mut(offsets[rows.end] - offsets[rows.start]);
-            blocks.push((rows, block));
-            rest = tail;
-        }
-        blocks.into_par_iter().for_each(|(rows, block)| {
-            let mut k = 0;
-            for i in rows {
-                let x_i = positions[i];
-                for &j in &list.neighbours(i)[upper_start[i] as usize..] {
-                    let j = j as usize;
-                    block[k] = value(i, j, domain.separation(x_i, positions[j]));
-                    k += 1;
+        row_blocks(&offsets, &mut values, ROWS_PER_TASK)
+            .into_par_iter()
+            .for_each(|(rows, block)| {
+                let mut k = 0;
+                for i in rows {
+                    let x_i = positions[i];
+                    for &j in &list.neighbours(i)[upper_start[i] as usize..] {
+                        let j = j as usize;
+                        block[k] = value(i, j, domain.separation(x_i, positions[j]));
+                        k += 1;
+                    }
                 }
-            }
-        });
+            });
         Some(Self {
             upper_start,
             offsets,
