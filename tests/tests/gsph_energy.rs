@@ -74,6 +74,7 @@ fn shock_tube<const D: usize>() -> (Particles<D>, Domain<D>) {
         resolution: [200.0, 40.0, 10.0][D - 1],
         t_end: 0.2,
         width: None,
+        lattice: Default::default(),
     };
     let ic = tube
         .build::<D>(&IdealGas::new(1.4).unwrap(), 1.2, CubicSpline::SUPPORT)

@@ -119,7 +119,7 @@ impl ProblemKind {
     /// `resolution`: the first list required, the second optional.
     pub fn keys(self) -> (&'static [&'static str], &'static [&'static str]) {
         match self {
-            ProblemKind::ShockTube => (&["left", "right"], &["width"]),
+            ProblemKind::ShockTube => (&["left", "right"], &["width", "lattice"]),
             ProblemKind::Sedov => (&[], &["energy", "density", "pressure"]),
             ProblemKind::Gresho => (&[], &[]),
             ProblemKind::Noh => (&[], &["density", "pressure", "speed"]),
@@ -156,6 +156,10 @@ pub struct ProblemConfig {
     /// narrowest that keeps every kernel support below half of it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub width: Option<f64>,
+    /// `shock_tube`: the arrangement of the particles in 2D and 3D,
+    /// `"close-packed"` (default) or `"cubic"` ([`sph_setups::TubeLattice`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lattice: Option<String>,
     /// `sedov`: the energy of the explosion (per unit length in 2D, per
     /// unit area in 1D); default 1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -250,6 +254,13 @@ impl ProblemConfig {
     pub fn speed(&self) -> f64 {
         self.speed.unwrap_or(1.0)
     }
+    /// `problem.lattice`, or its default (close-packed).
+    pub fn lattice(&self) -> sph_setups::TubeLattice {
+        self.lattice
+            .as_deref()
+            .map_or(Ok(Default::default()), str::parse)
+            .expect("validated")
+    }
     /// `problem.jitter`, or its default (0).
     pub fn jitter(&self) -> f64 {
         self.jitter.unwrap_or(0.0)
@@ -270,6 +281,7 @@ impl ProblemConfig {
             ("left", self.left.is_some()),
             ("right", self.right.is_some()),
             ("width", self.width.is_some()),
+            ("lattice", self.lattice.is_some()),
             ("energy", self.energy.is_some()),
             ("density", self.density.is_some()),
             ("pressure", self.pressure.is_some()),
@@ -1093,6 +1105,11 @@ impl Config {
             if let Some(v) = value {
                 finite_positive(key, v)?;
             }
+        }
+        if let Some(l) = &p.lattice
+            && let Err(e) = l.parse::<sph_setups::TubeLattice>()
+        {
+            return Err(invalid("problem.lattice", format!("{l:?}"), e));
         }
         if let Some(v) = &p.velocity {
             let n = p.velocity_components();

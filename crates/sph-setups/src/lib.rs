@@ -39,7 +39,7 @@ pub use hydrostatic_square::{HydrostaticSquare, HydrostaticSquareSolution, SQUAR
 pub use noh::Noh;
 pub use sedov::{SEDOV_MAX_RADIUS, Sedov};
 pub use sedov_taylor::{SedovError, SedovState, SedovTaylor};
-pub use shock_tube::{L1_REGION, L1Errors, ShockTube};
+pub use shock_tube::{L1_REGION, L1Errors, ShockFront, ShockTube, TubeLattice};
 pub use uniform::Uniform;
 
 use sph_core::{Domain, EquationOfState, Particles};

@@ -570,6 +570,7 @@ pub fn problem(config: &Config) -> Problem {
                 resolution: p.resolution,
                 t_end,
                 width: p.width,
+                lattice: p.lattice(),
             })
         }
         ProblemKind::Sedov => Problem::Sedov(Sedov {
