@@ -1,15 +1,17 @@
 //! `sph-validate [--quick | --full] [--record]`: every scheme against the
-//! exact solutions of the shock tubes (1D, two kernels, three resolutions),
-//! the Sedov-Taylor blast (2D, 3D), the Gresho-Chan vortex and Noh's
+//! exact solutions of the shock tubes (1D, two kernels, three resolutions;
+//! Sod and the blast also in 2D and 3D, with their ratio to 1D), the
+//! Sedov-Taylor blast (2D, 3D), the Gresho-Chan vortex and Noh's
 //! implosion (2D); errors, convergence orders and wall times; a failure
 //! when an error crosses its recorded threshold; and a Markdown report with
 //! plots.
 //!
 //! - `--quick` (default; part of `cargo xtask test-suite`): tube
-//!   resolutions 100, 200, 400 and two resolutions of the others; the
-//!   report goes to `target/validation/quick/`.
-//! - `--full`: tube resolutions 200, 400, 800, three of the others and the
-//!   Sod tube in 3D; the report goes to `docs/validation/` (committed).
+//!   resolutions 100, 200, 400 (2D: 100, 200; 3D: 50) and two resolutions
+//!   of the others; the report goes to `target/validation/quick/`.
+//! - `--full`: tube resolutions 200, 400, 800 (2D: 100, 200, 400; 3D: 50,
+//!   100), three of the others; the report goes to `docs/validation/`
+//!   (committed).
 //! - `--record`: writes the measured errors times the margin (1.15) into
 //!   `docs/validation/thresholds.toml` for every case run, instead of
 //!   checking them.
@@ -34,6 +36,12 @@ static GLOBAL: MiMalloc = MiMalloc;
 /// at. The runs are deterministic, so it only absorbs round-off-level
 /// changes (summation order, tolerances), not a loss of accuracy.
 const MARGIN: f64 = 1.15;
+
+/// The smallest threshold of a shock front's spread across a tube, in
+/// pre-shock spacings. A front that stays plane has a spread of round-off
+/// (1e-15 to 1e-11), and a threshold there would fail on a change of
+/// summation order; 1e-3 is still a thousandth of the goal of one spacing.
+const SPREAD_FLOOR: f64 = 1e-3;
 
 /// What a problem of the suite is.
 enum Setup {
@@ -314,17 +322,20 @@ fn cases(full: bool) -> Vec<Case> {
     } else {
         &[100, 200, 400]
     };
-    let mut all = Vec::new();
+    let mut all: Vec<Case> = Vec::new();
     let mut add = |problem, dimension, kernel, schemes: &[&'static str], resolutions: &[u32]| {
         for &scheme in schemes {
             for &resolution in resolutions {
-                all.push(Case {
+                let case = Case {
                     problem,
                     dimension,
                     scheme,
                     kernel,
                     resolution,
-                });
+                };
+                if !all.iter().any(|c| c.key() == case.key()) {
+                    all.push(case);
+                }
             }
         }
     };
@@ -358,9 +369,31 @@ fn cases(full: bool) -> Vec<Case> {
             add(problem, dimension, kernel, &["sph-antisymmetric"], coarsest);
         }
     }
-    if full {
-        // Sod as a 3D tube.
-        add("sod", 3, "cubic-spline", SCHEMES, &[25, 50]);
+    // Sod and the blast as planar problems in 2D and 3D (issue 15), at the
+    // same resolution along x as 1D and with the 1D case of the same
+    // resolution beside each, for the ratio of their L1(rho). The 3D tubes
+    // stop at 100 (37,000 particles for Sod, one to three minutes a scheme
+    // on two cores; 200 is eight times that), the 3D blast at 50 (at 100 it
+    // takes 4 to 10 minutes a scheme). `sph-antisymmetric` breaks down on
+    // the 1D blast; the full size adds `disph` in 2D.
+    let (tube_2d, tube_3d): (&[u32], &[u32]) = if full {
+        (&[100, 200, 400], &[50, 100])
+    } else {
+        (&[100, 200], &[50])
+    };
+    let schemes_2d: &[&str] = if full {
+        &["sph", "gradh-sph", "gsph", "disph"]
+    } else {
+        schemes
+    };
+    for (problem, dimension, resolutions, schemes) in [
+        ("sod", 2, tube_2d, schemes_2d),
+        ("blast", 2, tube_2d, schemes_2d),
+        ("sod", 3, tube_3d, schemes),
+        ("blast", 3, &tube_3d[..1], schemes),
+    ] {
+        add(problem, dimension, "quintic-spline", schemes, resolutions);
+        add(problem, 1, "quintic-spline", schemes, resolutions);
     }
     // The cures for the contact discontinuity (issue 12): shocks are still
     // captured with the time-dependent viscosity and with conduction, the
@@ -575,6 +608,8 @@ fn main() -> ExitCode {
         }
     }
 
+    add_ratios(&mut outcomes);
+
     let mut failures = Vec::new();
     if record {
         thresholds.margin = MARGIN;
@@ -584,7 +619,14 @@ fn main() -> ExitCode {
                 bounds: o
                     .measures
                     .iter()
-                    .map(|m| (m.name.to_owned(), round_up(m.value * MARGIN)))
+                    .map(|m| {
+                        let floor = if m.name == "spread" {
+                            SPREAD_FLOOR
+                        } else {
+                            0.0
+                        };
+                        (m.name.to_owned(), round_up((m.value * MARGIN).max(floor)))
+                    })
                     .collect(),
             };
             thresholds.cases.insert(o.case.key(), limits);
@@ -675,14 +717,66 @@ fn main() -> ExitCode {
     }
 }
 
+/// The ratio of a 2D or 3D shock tube's L1(rho) to that of the 1D tube of
+/// the same problem, scheme, kernel and resolution along x (issue 15: the
+/// goal is 1.3 at most), as the measure `ratio` of the multi-dimensional
+/// case, checked against its threshold like the others. A case whose 1D
+/// counterpart did not run (`--only`, `--new`) or failed has none.
+fn add_ratios(outcomes: &mut [Outcome]) {
+    for k in 0..outcomes.len() {
+        let case = &outcomes[k].case;
+        if case.dimension == 1 || !matches!(case.problem().setup, Setup::Tube { .. }) {
+            continue;
+        }
+        let reference = outcomes
+            .iter()
+            .find(|q| {
+                q.case.dimension == 1
+                    && q.case.problem == case.problem
+                    && q.case.scheme == case.scheme
+                    && q.case.kernel == case.kernel
+                    && q.case.resolution == case.resolution
+            })
+            .and_then(|q| q.value("rho"));
+        if let (Some(one_d), Some(rho)) = (reference, outcomes[k].value("rho")) {
+            outcomes[k].measures.push(Measure {
+                name: "ratio",
+                label: "L1(rho) / 1D",
+                value: rho / one_d,
+            });
+        }
+    }
+}
+
+/// The goal of a multi-dimensional tube's ratio to 1D (issue 15); the
+/// report marks the cases above it.
+const RATIO_GOAL: f64 = 1.3;
+
 /// A sentence on what the problem is and how it is measured.
 fn describe(problem: &Problem, dimension: usize, t_end: f64) -> String {
     match (&problem.setup, problem.name) {
-        (Setup::Tube { left, right }, _) => format!(
-            "Left (rho, v, P) = ({}, {}, {}), right = ({}, {}, {}), t = {t_end}. L1 errors over \
-             `|x| <= 0.45` (DESIGN.md); resolution: particles per unit length of the left state.",
-            left[0], left[1], left[2], right[0], right[1], right[2]
-        ),
+        (Setup::Tube { left, right }, _) => {
+            let mut text = format!(
+                "Left (rho, v, P) = ({}, {}, {}), right = ({}, {}, {}), t = {t_end}. L1 errors \
+                 over `|x| <= 0.45` (DESIGN.md); resolution: particles per unit length of the \
+                 left state. Shock position error: `|x/x(t) - 1|`, x where the density first \
+                 rises above the mean of the pre- and post-shock densities, coming from the \
+                 undisturbed side (the worst of the shocks present).",
+                left[0], left[1], left[2], right[0], right[1], right[2]
+            );
+            if dimension > 1 {
+                let _ = write!(
+                    text,
+                    " A close-packed lattice (hexagonal in 2D, face-centred cubic in 3D), the \
+                     same resolution along x as in 1D. The shock is found in columns about two \
+                     pre-shock spacings wide across the tube: its position is their mean, its \
+                     spread their range in pre-shock spacings `(m/rho)^(1/D)`. `L1(rho) / 1D`: \
+                     the ratio to the 1D case of the same scheme, kernel and resolution; a \
+                     ratio above the goal of {RATIO_GOAL} is in bold."
+                );
+            }
+            text
+        }
         (_, "sedov") => format!(
             "E = 1 in cold gas (rho = 1, P = 1e-6), gamma 5/3, in the periodic box \
              [-0.5, 0.5]^{dimension}, t = {t_end}, against the self-similar solution \
@@ -722,8 +816,9 @@ fn report(
         "# Validation report ({size})\n\nWritten by `cargo xtask validate --{size}` \
          ({} cases, {seconds:.0} s). Every scheme against the exact solution of Sod's shock \
          tube and Toro's (2009, table 4.1) five tests, in 1D with the quintic and the cubic \
-         spline at three resolutions, and of the Sedov-Taylor blast, the Gresho-Chan vortex and \
-         Noh's implosion in 2D (and Sedov in 3D): the errors, the order of convergence of the \
+         spline at three resolutions, Sod and the blast as planar problems in 2D and 3D with \
+         their ratio to 1D, and of the Sedov-Taylor blast, the Gresho-Chan vortex and Noh's \
+         implosion in 2D (and Sedov in 3D): the errors, the order of convergence of the \
          first error in the table from the resolution before, and the wall time of the run \
          (a 1D run on one thread, two such runs at a time; 2D and 3D on two). \
          Thresholds: `docs/validation/thresholds.toml` (measured values times {MARGIN}).\n",
@@ -746,10 +841,24 @@ fn report(
         }
     }
     for (name, dimension) in problems {
-        let rows: Vec<&Outcome> = outcomes
+        let mut rows: Vec<&Outcome> = outcomes
             .iter()
             .filter(|o| o.case.problem == name && o.case.dimension == dimension)
             .collect();
+        // Each scheme and kernel's rows together, by resolution (the 1D
+        // references of the multi-dimensional tubes come last in the runs).
+        let mut groups: Vec<(&str, &str)> = Vec::new();
+        for o in &rows {
+            if !groups.contains(&(o.case.scheme, o.case.kernel)) {
+                groups.push((o.case.scheme, o.case.kernel));
+            }
+        }
+        rows.sort_by_key(|o| {
+            let group = groups
+                .iter()
+                .position(|g| *g == (o.case.scheme, o.case.kernel));
+            (group, o.case.resolution)
+        });
         let problem = rows[0].case.problem();
         let _ = writeln!(
             md,
@@ -757,12 +866,14 @@ fn report(
             problem.title,
             describe(problem, dimension, rows[0].case.t_end())
         );
-        // The columns: the measures of the first run that has them.
-        let columns: Vec<Measure> = rows
-            .iter()
-            .find(|o| !o.measures.is_empty())
-            .map(|o| o.measures.clone())
-            .unwrap_or_default();
+        // The columns: every measure of any run, in the order the runs give
+        // them.
+        let mut columns: Vec<Measure> = Vec::new();
+        for m in rows.iter().flat_map(|o| &o.measures) {
+            if !columns.iter().any(|c| c.name == m.name) {
+                columns.push(*m);
+            }
+        }
         let primary = columns
             .iter()
             .find(|m| m.name == problem.primary)
@@ -800,9 +911,11 @@ fn report(
                 });
             let values: Vec<String> = columns
                 .iter()
-                .map(|c| {
-                    o.value(c.name)
-                        .map_or(String::new(), |v| format!("{v:.3e}"))
+                .map(|c| match o.value(c.name) {
+                    None => String::new(),
+                    Some(v) if c.name == "ratio" && v > RATIO_GOAL => format!("**{v:.2}**"),
+                    Some(v) if c.name == "ratio" => format!("{v:.2}"),
+                    Some(v) => format!("{v:.3e}"),
                 })
                 .collect();
             let _ = writeln!(
