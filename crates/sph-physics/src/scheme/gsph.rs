@@ -163,9 +163,19 @@ impl GodunovSph {
                 )
             }
         };
+        // No larger than the pair's own largest V^2. The weight's width s_h
+        // is about 0.3 h, and a pair much closer than that (two layers of a
+        // 2D or 3D lattice compressed along x by a shock: r = h/4 in a 3D
+        // blast at 50) would otherwise take V^2 from the polynomial
+        // extrapolated far beyond both particles, up to (s_h/r)^6 times the
+        // pair's values: a repulsion stiffer than the time step resolves,
+        // which blew such pairs apart (speeds 2000 times the flow's, the
+        // internal energy negative). Symmetric in i <-> j, so momentum and
+        // energy stay conserved.
+        let largest = (v_i * v_i).max(v_j * v_j);
         Volumes {
-            with_h_i,
-            with_h_j,
+            with_h_i: with_h_i.min(largest),
+            with_h_j: with_h_j.min(largest),
             interface: interface.clamp(-0.5 * r, 0.5 * r),
         }
     }
@@ -366,5 +376,60 @@ impl<const D: usize> Scheme<D> for GodunovSph {
     #[inline]
     fn finish_energy_rate(&self, du: f64, acceleration: Vector<D>, dt: f64) -> f64 {
         du - 0.5 * dt * acceleration.norm_squared()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn particle(density: f64, grad_density: f64, h: f64) -> ParticleView<2> {
+        ParticleView {
+            velocity: Vector::ZERO,
+            mass: 1.0,
+            density,
+            pressure: 1.0,
+            internal_energy: 1.0,
+            sound_speed: 1.0,
+            smoothing_length: h,
+            omega: 1.0,
+            grad_density: Vector::from([grad_density, 0.0]),
+            grad_pressure: Vector::ZERO,
+            grad_velocity: [Vector::ZERO; 2],
+            prepared: (),
+        }
+    }
+
+    /// Two particles a quarter of `h` apart across a steep density rise (two
+    /// layers of a lattice compressed by a shock along x): the cubic and
+    /// linear interpolations, extrapolated over the weight's width, would
+    /// give `V_ij^2` many times the pair's; it is held at the larger of
+    /// `1/rho_i^2`, `1/rho_j^2`. A pair as far apart as its weight is wide
+    /// keeps its interpolated value below that bound untouched.
+    #[test]
+    fn the_volume_weights_stay_within_the_pairs_largest() {
+        let e = Vector::from([1.0, 0.0]);
+        let (h, slope) = (1.0, 40.0);
+        let (i, j) = (particle(5.0, slope, h), particle(2.0, slope, h));
+        let largest = 1.0 / (2.0f64 * 2.0);
+        for interpolation in [VolumeInterpolation::Linear, VolumeInterpolation::Cubic] {
+            let gsph = GodunovSph {
+                interpolation,
+                ..GodunovSph::default()
+            };
+            // Uncapped, the close pair's linear weight would be
+            // C^2 s_h^2 + D^2 = (0.3/0.25)^2 / 8 + 0.35^2 = 0.30 > 0.25.
+            let close = gsph.volumes(&i, &j, 0.25 * h, e);
+            assert_eq!(close.with_h_i, largest, "{interpolation:?}");
+            assert_eq!(close.with_h_j, largest, "{interpolation:?}");
+            // 0.84 for both interpolations, between 1/1.2^2 and 1.
+            let (a, b) = (particle(1.2, 0.0, h), particle(1.0, 0.0, h));
+            let apart = gsph.volumes(&a, &b, h, e);
+            assert!(apart.with_h_i < 1.0, "{interpolation:?}: {apart:?}");
+            assert!(
+                apart.with_h_i > 1.0 / (1.2f64 * 1.2),
+                "{interpolation:?}: {apart:?}"
+            );
+        }
     }
 }
