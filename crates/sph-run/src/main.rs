@@ -351,8 +351,12 @@ fn report(result: Result<sph_sim::RunSummary, RunError>) -> Result<PathBuf, Fail
                 println!("  {:<10} {:>12.4e}", "density", l1.rho);
                 println!("  {:<10} {:>12.4e}", "velocity", l1.v);
                 println!("  {:<10} {:>12.4e}", "pressure", l1.p);
-                // The shock measures that follow the L1 ones, if any.
-                for m in summary.measures.iter().skip(3) {
+                // The shock measures, if any (the L1 ones are above).
+                for m in summary
+                    .measures
+                    .iter()
+                    .filter(|m| !matches!(m.name, "rho" | "v" | "p"))
+                {
                     println!("{}: {:.4e}", m.label, m.value);
                 }
             } else if !summary.measures.is_empty() {

@@ -238,10 +238,13 @@ impl ShockTube {
         ];
         if !fronts.is_empty() {
             let worst = |f: fn(&ShockFront) -> f64| {
-                fronts.iter().map(f).fold(
-                    f64::NEG_INFINITY,
-                    |a, b| if b.is_nan() { b } else { a.max(b) },
-                )
+                fronts.iter().map(f).fold(f64::NEG_INFINITY, |a, b| {
+                    if a.is_nan() || b.is_nan() {
+                        f64::NAN
+                    } else {
+                        a.max(b)
+                    }
+                })
             };
             measures.push(Measure {
                 name: "shock",
