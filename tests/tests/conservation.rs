@@ -5,7 +5,8 @@
 //! their total energy rate `sum_i m_i (du_i/dt + v_i . dv_i/dt)` vanishes to
 //! round-off (energy is conserved by the time-continuous equations), with
 //! every dissipation component: constant and time-dependent viscosity
-//! (per-particle alpha) and artificial conduction with either signal speed;
+//! (per-particle alpha) and artificial conduction with either signal speed,
+//! and with the kernel-gradient correction;
 //! `sph-antisymmetric` is shown not to conserve momentum.
 
 use proptest::prelude::*;
@@ -24,7 +25,9 @@ use sph_physics::viscosity::{ArtificialViscosity, Monaghan1988Viscosity, Monagha
 use sph_physics::viscosity_switch::{
     CullenDehnen2010Switch, MorrisMonaghan1997Switch, VISCOSITY_ALPHA, ViscositySwitch,
 };
-use sph_physics::{CflLength, Derived, Dissipation, Scheme, force_pass, gradient_pass};
+use sph_physics::{
+    CflLength, Derived, Dissipation, Scheme, force_pass, gradient_correction_pass, gradient_pass,
+};
 
 /// `n` particles with random state; densities and DISPH's energy densities
 /// are the SPH sums at the random `h` (so they are consistent with the
@@ -158,11 +161,35 @@ fn balance_of<const D: usize, S: Scheme<D>, K: Kernel>(
     n: usize,
     kernel: K,
 ) -> (f64, f64) {
-    let (mut p, domain, derived) = random_set::<D, K>(seed, n, kernel);
+    balance_with(scheme, dissipation, seed, n, kernel, false)
+}
+
+/// [`balance_of`], with the kernel-gradient correction if `correct`.
+fn balance_with<const D: usize, S: Scheme<D>, K: Kernel>(
+    scheme: S,
+    dissipation: &Dissipation,
+    seed: u64,
+    n: usize,
+    kernel: K,
+    correct: bool,
+) -> (f64, f64) {
+    let (mut p, domain, mut derived) = random_set::<D, K>(seed, n, kernel);
     let radii: Vec<f64> = p.smoothing_length.iter().map(|h| K::SUPPORT * h).collect();
     let list = KdTreeSearch
         .symmetric(&domain, &p.position, &radii)
         .unwrap();
+    if correct {
+        derived.gradient_correction = gradient_correction_pass(kernel, &domain, &p, &list);
+        let corrected = derived
+            .gradient_correction
+            .iter()
+            .filter(|c| (0..D * D).any(|k| c[k] != f64::from(u8::from(k % (D + 1) == 0))))
+            .count();
+        assert!(
+            corrected > 0,
+            "no particle corrected: the test would be vacuous"
+        );
+    }
     let gradients = S::NEEDS_GRADIENTS.then(|| gradient_pass(kernel, &domain, &p, &derived, &list));
     if S::DENSITY_SUM == sph_physics::DensitySum::MassAndEnergy {
         scheme.end_density(&IdealGas::new(5.0 / 3.0).unwrap(), &mut p, &derived);
@@ -246,6 +273,20 @@ macro_rules! conservation_properties {
                         0 => balance_of::<$d, StandardSph, _>(StandardSph, &d, seed, n, CubicSpline),
                         1 => balance_of::<$d, GradhSph, _>(GradhSph, &d, seed, n, WendlandC4),
                         _ => balance_of::<$d, Disph, _>(Disph::default(), &d, seed, n, CubicSpline),
+                    };
+                    prop_assert!(p <= 1e-12, "momentum: {p:e}");
+                    prop_assert!(e <= 1e-12, "energy: {e:e}");
+                }
+
+                #[test]
+                // n from 100: enough neighbours that some M_i are within the
+                // correction limit (the test asserts it), also in 3D.
+                fn momentum_and_energy_are_conserved_with_the_gradient_correction(seed: u64, n in 100usize..400, switch in 0usize..2, conduction in 0usize..3, scheme in 0usize..3) {
+                    let d = dissipation(switch, conduction);
+                    let (p, e) = match scheme {
+                        0 => balance_with::<$d, StandardSph, _>(StandardSph, &d, seed, n, CubicSpline, true),
+                        1 => balance_with::<$d, GradhSph, _>(GradhSph, &d, seed, n, WendlandC4, true),
+                        _ => balance_with::<$d, Disph, _>(Disph::default(), &d, seed, n, CubicSpline, true),
                     };
                     prop_assert!(p <= 1e-12, "momentum: {p:e}");
                     prop_assert!(e <= 1e-12, "energy: {e:e}");

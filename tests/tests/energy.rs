@@ -45,6 +45,7 @@ fn energy_error<const D: usize, S: Scheme<D>>(side: usize, total: f64, steps: us
             tolerance: 1e-13,
             search_margin: 0.25,
             velocity_gradients: false,
+            gradient_correction: false,
         },
         dissipation: Dissipation::NONE,
         time_step: TimeStepParameters::default(),

@@ -364,6 +364,11 @@ pub struct SchemeConfig {
     /// Relative tolerance of the `h` iteration.
     #[serde(default = "default_h_tolerance")]
     pub h_tolerance: f64,
+    /// Whether every kernel gradient of the force pass is corrected by the
+    /// inverse of its particle's moment matrix (exact gradients of linear
+    /// fields on any arrangement; default `false`).
+    #[serde(default)]
+    pub gradient_correction: bool,
     /// Artificial viscosity (schemes that take dissipation; default:
     /// Monaghan 1988, alpha 1, beta 2).
     #[serde(default, skip_serializing_if = "Option::is_none")]

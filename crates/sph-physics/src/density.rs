@@ -80,6 +80,21 @@ pub struct DensityParameters {
     /// the pass skips a loop over the neighbours and leaves those fields
     /// as they were.
     pub velocity_gradients: bool,
+    /// Whether to compute the kernel-gradient correction
+    /// ([`Derived::gradient_correction`]) that the force pass applies to
+    /// every `grad W`: the inverse of
+    ///
+    /// ```text
+    /// M_i = sum_j (m_j / rho_j) (x_j - x_i) ⊗ grad_i W(x_ij, h_i),
+    /// ```
+    ///
+    /// which makes the gradient of a linear field exact on any particle
+    /// arrangement (Bonet & Lok 1999, eq. 45). On a lattice deformed along
+    /// one axis, as in a planar shock tube in 2D or 3D, `M` is not the
+    /// identity (M6 at `eta = 1` on a close-packed lattice stretched 2.35
+    /// times: `M_xx = 0.91`) and the uncorrected pressure force is that much
+    /// too weak (docs/validation/findings.md).
+    pub gradient_correction: bool,
 }
 
 impl DensityParameters {
@@ -91,6 +106,7 @@ impl DensityParameters {
             tolerance: 1e-10,
             search_margin: 0.25,
             velocity_gradients: true,
+            gradient_correction: false,
         }
     }
 }
@@ -306,6 +322,11 @@ pub fn density_pass<K: Kernel, S: NeighbourSearch<D>, const D: usize>(
     );
     if parameters.velocity_gradients {
         velocity_gradients(kernel, domain, particles, derived, last);
+    }
+    if parameters.gradient_correction {
+        derived.gradient_correction = gradient_correction_pass(kernel, domain, particles, last);
+    } else {
+        derived.gradient_correction.clear();
     }
     match sum {
         DensitySum::Mass => {
@@ -533,6 +554,98 @@ fn energy_density<K: Kernel, const D: usize>(
 }
 
 /// `div v_i`, `|curl v_i|` and the norm of the shear from the velocity
+/// The largest correction the force pass applies: where `M_i` has a
+/// diagonal entry outside `[1/LIMIT, LIMIT]` or a determinant below
+/// `LIMIT^-D` (a particle near a vacuum or a free surface, whose
+/// neighbours lie on one side), `C_i` is the identity instead. In the bulk
+/// of a flow `M_i` is within 15% of the identity (docs/kernels.md).
+pub const CORRECTION_LIMIT: f64 = 2.0;
+
+/// `C_i = M_i^-1` with `M_i = sum_j V_j (x_j - x_i) ⊗ grad_i W(x_ij, h_i)`,
+/// `V_j = m_j / rho_j` ([`DensityParameters::gradient_correction`]), for
+/// [`Derived::gradient_correction`]; the identity where `M_i` is far from
+/// it ([`CORRECTION_LIMIT`]). `M_i` is symmetric (`grad_i W` is along
+/// `x_i - x_j`). The density pass calls it after the densities are final;
+/// `list` may hold candidates beyond the support.
+pub fn gradient_correction_pass<K: Kernel, const D: usize>(
+    kernel: K,
+    domain: &Domain<D>,
+    p: &Particles<D>,
+    list: &NeighbourList,
+) -> Vec<[f64; 9]> {
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut m = [[0.0; D]; D];
+            for (j, dx) in list.separations(i, domain, &p.position) {
+                let r = dx.norm();
+                if r == 0.0 {
+                    continue;
+                }
+                let dw = kernel.dw_dr::<D>(r, p.smoothing_length[i]);
+                if dw == 0.0 {
+                    continue;
+                }
+                // (x_j - x_i)_a (grad_i W)_b = -dx_a dx_b dW/dr / r.
+                let weight = -p.mass[j] / p.density[j] * dw / r;
+                for a in 0..D {
+                    for b in 0..D {
+                        m[a][b] += weight * dx[a] * dx[b];
+                    }
+                }
+            }
+            // Padded to 3 x 3 with the identity: the same determinant and the
+            // same inverse in the D x D block.
+            let mut padded = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+            for a in 0..D {
+                padded[a][..D].copy_from_slice(&m[a]);
+            }
+            let usable = (0..D)
+                .all(|a| (1.0 / CORRECTION_LIMIT..=CORRECTION_LIMIT).contains(&m[a][a]))
+                && determinant(&padded) >= CORRECTION_LIMIT.powi(-(D as i32));
+            let c = invert(&padded)
+                .filter(|_| usable)
+                .unwrap_or_else(padded_identity);
+            let mut out = [0.0; 9];
+            for a in 0..D {
+                out[a * D..(a + 1) * D].copy_from_slice(&c[a][..D]);
+            }
+            out
+        })
+        .collect()
+}
+
+fn padded_identity() -> [[f64; 3]; 3] {
+    [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+}
+
+/// The determinant of a 3 x 3 matrix.
+fn determinant(m: &[[f64; 3]; 3]) -> f64 {
+    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+}
+
+/// The inverse of a 3 x 3 matrix by cofactors; `None` if it is singular or
+/// not finite.
+fn invert(m: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
+    let det = determinant(m);
+    if !det.is_finite() || det == 0.0 {
+        return None;
+    }
+    let mut c = [[0.0; 3]; 3];
+    for (a, row) in c.iter_mut().enumerate() {
+        for (b, entry) in row.iter_mut().enumerate() {
+            // The cofactor of m[b][a] (the adjugate is the transposed
+            // cofactor matrix); the cyclic indices carry its sign.
+            let (r0, r1) = ((b + 1) % 3, (b + 2) % 3);
+            let (c0, c1) = ((a + 1) % 3, (a + 2) % 3);
+            *entry = (m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]) / det;
+        }
+    }
+    Some(c)
+}
+
 /// gradient `dv_a/dx_b = 1/(Omega_i rho_i) sum_j m_j (v_j - v_i)_a d_b W_ij(h_i)`
 /// (Price 2012, eq. 33 with the grad-h factor), for the Balsara and
 /// Cullen & Dehnen switches. The shear is the traceless symmetric part
@@ -592,5 +705,30 @@ fn velocity_gradients<K: Kernel, const D: usize>(
         derived.div_v[i] = div;
         derived.curl_v[i] = curl;
         derived.shear_v[i] = shear;
+    }
+}
+
+#[cfg(test)]
+mod correction_tests {
+    use super::{determinant, invert};
+
+    #[test]
+    fn the_inverse_times_the_matrix_is_the_identity() {
+        let m = [[2.0, 0.3, -0.1], [0.3, 1.1, 0.2], [-0.1, 0.2, 0.7]];
+        let c = invert(&m).unwrap();
+        for a in 0..3 {
+            for b in 0..3 {
+                let product: f64 = (0..3).map(|k| c[a][k] * m[k][b]).sum();
+                let expected = if a == b { 1.0 } else { 0.0 };
+                assert!((product - expected).abs() < 1e-14, "({a}, {b}): {product}");
+            }
+        }
+        // A 2 x 2 block padded with the identity keeps its own inverse.
+        let padded = [[2.0, 1.0, 0.0], [1.0, 3.0, 0.0], [0.0, 0.0, 1.0]];
+        assert_eq!(determinant(&padded), 5.0);
+        let c = invert(&padded).unwrap();
+        assert!((c[0][0] - 0.6).abs() < 1e-15 && (c[0][1] + 0.2).abs() < 1e-15);
+        assert!((c[1][1] - 0.4).abs() < 1e-15 && c[2][2] == 1.0);
+        assert!(invert(&[[1.0, 2.0, 0.0], [2.0, 4.0, 0.0], [0.0, 0.0, 1.0]]).is_none());
     }
 }

@@ -104,7 +104,24 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
         .map(|i| scheme.prepare_force(i, p, derived))
         .collect();
     let support = K::SUPPORT;
-    let geometry_of = |vi: &ParticleView<D, S::Prepared>,
+    // The kernel-gradient correction, if the density pass computed it: each
+    // side's gradient is multiplied by its own C, so that the pair terms
+    // keep their antisymmetry (momentum and energy are conserved as before).
+    let correction = &derived.gradient_correction;
+    let corrected = |k: usize, g: Vector<D>| -> Vector<D> {
+        if correction.is_empty() {
+            return g;
+        }
+        let c = &correction[k];
+        let mut out = Vector::ZERO;
+        for a in 0..D {
+            out[a] = (0..D).map(|b| c[a * D + b] * g[b]).sum();
+        }
+        out
+    };
+    let geometry_of = |i: usize,
+                       j: usize,
+                       vi: &ParticleView<D, S::Prepared>,
                        vj: &ParticleView<D, S::Prepared>,
                        dx: Vector<D>,
                        r: f64| {
@@ -113,8 +130,8 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
             dx,
             r,
             dv: vi.velocity - vj.velocity,
-            grad_w_i: unit * kernel.dw_dr::<D>(r, vi.smoothing_length),
-            grad_w_j: unit * kernel.dw_dr::<D>(r, vj.smoothing_length),
+            grad_w_i: corrected(i, unit * kernel.dw_dr::<D>(r, vi.smoothing_length)),
+            grad_w_j: corrected(j, unit * kernel.dw_dr::<D>(r, vj.smoothing_length)),
         }
     };
     // Schemes that share a pair's work: computed once, from the side of the
@@ -130,7 +147,7 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
                     if r >= support * vi.smoothing_length.max(vj.smoothing_length) || r == 0.0 {
                         return S::Shared::default();
                     }
-                    scheme.pair_shared(&vi, &vj, &geometry_of(&vi, &vj, dx, r))
+                    scheme.pair_shared(&vi, &vj, &geometry_of(i, j, &vi, &vj, dx, r))
                 },
                 domain,
                 &p.position,
@@ -161,7 +178,7 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
                     cfl = cfl.min(length / (vi.sound_speed + dv.norm()));
                     continue;
                 }
-                let geometry = geometry_of(&vi, &vj, dx, r);
+                let geometry = geometry_of(i, j, &vi, &vj, dx, r);
                 density_rate += vj.mass * dv.dot(geometry.grad_w_i);
                 cfl = cfl.min(length / scheme.signal_speed(&vi, &vj, &geometry));
                 let pi = dissipation.viscosity.pi(&ViscosityPair {

@@ -30,7 +30,8 @@ pub mod viscosity;
 pub mod viscosity_switch;
 
 pub use density::{
-    DensityError, DensityParameters, DensityStats, DensitySum, SmoothingLength, density_pass,
+    CORRECTION_LIMIT, DensityError, DensityParameters, DensityStats, DensitySum, SmoothingLength,
+    density_pass, gradient_correction_pass,
 };
 pub use dissipation::Dissipation;
 pub use force::{CflLength, ForceOutput, force_pass};
@@ -56,6 +57,10 @@ pub struct Derived {
     pub energy_density: Vec<f64>,
     /// `dq_i/dh_i` (likewise; 0 where `h` does not follow the density).
     pub energy_density_dh: Vec<f64>,
+    /// The kernel-gradient correction `C_i = M_i^-1` of
+    /// [`DensityParameters::gradient_correction`], row-major `D x D` in the
+    /// first `D^2` entries; empty when the correction is off.
+    pub gradient_correction: Vec<[f64; 9]>,
 }
 
 impl Derived {
@@ -68,6 +73,7 @@ impl Derived {
             shear_v: vec![0.0; n],
             energy_density: Vec::new(),
             energy_density_dh: Vec::new(),
+            gradient_correction: Vec::new(),
         }
     }
 }

@@ -490,6 +490,7 @@ pub fn simulation_parameters<const D: usize>(config: &Config) -> SimulationParam
             search_margin: 0.25,
             // The simulation turns them on where its dissipation reads them.
             velocity_gradients: false,
+            gradient_correction: config.scheme.gradient_correction,
         },
         dissipation: dissipation(config),
         time_step: TimeStepParameters {

@@ -180,6 +180,9 @@ const VARIANTS: &[(&str, &str, &[&str])] = &[
         ],
     ),
     ("sph+cond", "sph", &["scheme.conduction={}"]),
+    // The kernel-gradient correction (issue 15) on the planar tubes.
+    ("sph+gc", "sph", &["scheme.gradient_correction=true"]),
+    ("gsph+gc", "gsph", &["scheme.gradient_correction=true"]),
 ];
 const KERNELS: &[&str] = &["quintic-spline", "cubic-spline"];
 
@@ -394,6 +397,19 @@ fn cases(full: bool) -> Vec<Case> {
     ] {
         add(problem, dimension, "quintic-spline", schemes, resolutions);
         add(problem, 1, "quintic-spline", schemes, resolutions);
+    }
+    // The kernel-gradient correction, which removes the lattice's moment
+    // error behind Sod's rarefaction in 2D, on both 2D tubes.
+    for problem in ["sod", "blast"] {
+        for dimension in [2, 1] {
+            add(
+                problem,
+                dimension,
+                "quintic-spline",
+                &["sph+gc", "gsph+gc"],
+                tube_2d,
+            );
+        }
     }
     // The cures for the contact discontinuity (issue 12): shocks are still
     // captured with the time-dependent viscosity and with conduction, the

@@ -1,6 +1,7 @@
 //! Properties every kernel must have, checked for all six kernels in 1D, 2D
 //! and 3D.
 
+mod deformed_lattice;
 mod properties;
 
 use sph_kernels::{CubicSpline, Gaussian, QuinticSpline, WendlandC2, WendlandC4, WendlandC6};

@@ -1,6 +1,8 @@
 //! The density pass: `h` consistent with `rho` to the tolerance on random
 //! and lattice sets in 1D, 2D, 3D; the fixed-neighbour mode; errors.
 
+mod correction;
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sph_core::{Domain, Particles, Vector};
