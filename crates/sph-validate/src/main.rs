@@ -399,9 +399,12 @@ fn cases(full: bool) -> Vec<Case> {
         add(problem, 1, "quintic-spline", schemes, resolutions);
     }
     // The kernel-gradient correction, which removes the lattice's moment
-    // error behind Sod's rarefaction in 2D, on both 2D tubes.
+    // error behind Sod's rarefaction in 2D, and Wendland C4, which has a
+    // smaller moment error and no pairing of the compressed layers behind
+    // the blast's shock (docs/validation/findings.md), on both 2D tubes.
     for problem in ["sod", "blast"] {
         for dimension in [2, 1] {
+            add(problem, dimension, "wendland-c4", schemes, tube_2d);
             add(
                 problem,
                 dimension,
