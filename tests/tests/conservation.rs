@@ -179,7 +179,10 @@ fn balance_with<const D: usize, S: Scheme<D>, K: Kernel>(
         .symmetric(&domain, &p.position, &radii)
         .unwrap();
     if correct {
-        derived.gradient_correction = gradient_correction_pass(kernel, &domain, &p, &list);
+        // No contrast limit: the random densities span far more than a
+        // flow's support would, and conservation holds for any C.
+        derived.gradient_correction =
+            gradient_correction_pass(kernel, &domain, &p, &list, f64::INFINITY);
         let corrected = derived
             .gradient_correction
             .iter()

@@ -324,7 +324,8 @@ pub fn density_pass<K: Kernel, S: NeighbourSearch<D>, const D: usize>(
         velocity_gradients(kernel, domain, particles, derived, last);
     }
     if parameters.gradient_correction {
-        derived.gradient_correction = gradient_correction_pass(kernel, domain, particles, last);
+        derived.gradient_correction =
+            gradient_correction_pass(kernel, domain, particles, last, CORRECTION_CONTRAST);
     } else {
         derived.gradient_correction.clear();
     }
@@ -561,10 +562,23 @@ fn energy_density<K: Kernel, const D: usize>(
 /// of a flow `M_i` is within 15% of the identity (docs/kernels.md).
 pub const CORRECTION_LIMIT: f64 = 2.0;
 
+/// Where the densities of a particle's neighbours span more than this
+/// factor (a shock or a contact inside its support), its `C_i` is the
+/// identity: there `M_i` measures the jump, not the particles'
+/// arrangement, and correcting it made strong shocks worse, in 1D too
+/// (the 1D blast at 200 with `sph`: L1(rho) 0.246 corrected everywhere,
+/// 0.160 with this limit, 0.161 uncorrected), while 2D Sod, whose
+/// rarefaction is smooth, keeps the gain (L1(rho) at 400: 1.62e-3 with
+/// the limit, 2.05e-3 without, 4.99e-3 uncorrected;
+/// docs/validation/findings.md).
+pub const CORRECTION_CONTRAST: f64 = 1.5;
+
 /// `C_i = M_i^-1` with `M_i = sum_j V_j (x_j - x_i) ⊗ grad_i W(x_ij, h_i)`,
 /// `V_j = m_j / rho_j` ([`DensityParameters::gradient_correction`]), for
 /// [`Derived::gradient_correction`]; the identity where `M_i` is far from
-/// it ([`CORRECTION_LIMIT`]). `M_i` is symmetric (`grad_i W` is along
+/// it ([`CORRECTION_LIMIT`]) or where the densities of `i` and its
+/// neighbours span more than `contrast` (the density pass passes
+/// [`CORRECTION_CONTRAST`]). `M_i` is symmetric (`grad_i W` is along
 /// `x_i - x_j`). The density pass calls it after the densities are final;
 /// `list` may hold candidates beyond the support.
 pub fn gradient_correction_pass<K: Kernel, const D: usize>(
@@ -572,11 +586,13 @@ pub fn gradient_correction_pass<K: Kernel, const D: usize>(
     domain: &Domain<D>,
     p: &Particles<D>,
     list: &NeighbourList,
+    contrast: f64,
 ) -> Vec<[f64; 9]> {
     (0..p.len())
         .into_par_iter()
         .map(|i| {
             let mut m = [[0.0; D]; D];
+            let (mut lowest, mut highest) = (p.density[i], p.density[i]);
             for (j, dx) in list.separations(i, domain, &p.position) {
                 let r = dx.norm();
                 if r == 0.0 {
@@ -586,6 +602,8 @@ pub fn gradient_correction_pass<K: Kernel, const D: usize>(
                 if dw == 0.0 {
                     continue;
                 }
+                lowest = lowest.min(p.density[j]);
+                highest = highest.max(p.density[j]);
                 // (x_j - x_i)_a (grad_i W)_b = -dx_a dx_b dW/dr / r.
                 let weight = -p.mass[j] / p.density[j] * dw / r;
                 for a in 0..D {
@@ -602,7 +620,8 @@ pub fn gradient_correction_pass<K: Kernel, const D: usize>(
             }
             let usable = (0..D)
                 .all(|a| (1.0 / CORRECTION_LIMIT..=CORRECTION_LIMIT).contains(&m[a][a]))
-                && determinant(&padded) >= CORRECTION_LIMIT.powi(-(D as i32));
+                && determinant(&padded) >= CORRECTION_LIMIT.powi(-(D as i32))
+                && highest <= contrast * lowest;
             let c = invert(&padded)
                 .filter(|_| usable)
                 .unwrap_or_else(padded_identity);

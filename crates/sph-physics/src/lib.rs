@@ -30,8 +30,8 @@ pub mod viscosity;
 pub mod viscosity_switch;
 
 pub use density::{
-    CORRECTION_LIMIT, DensityError, DensityParameters, DensityStats, DensitySum, SmoothingLength,
-    density_pass, gradient_correction_pass,
+    CORRECTION_CONTRAST, CORRECTION_LIMIT, DensityError, DensityParameters, DensityStats,
+    DensitySum, SmoothingLength, density_pass, gradient_correction_pass,
 };
 pub use dissipation::Dissipation;
 pub use force::{CflLength, ForceOutput, force_pass};
