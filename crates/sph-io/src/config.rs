@@ -364,9 +364,10 @@ pub struct SchemeConfig {
     /// Relative tolerance of the `h` iteration.
     #[serde(default = "default_h_tolerance")]
     pub h_tolerance: f64,
-    /// Whether every kernel gradient of the force pass is corrected by the
-    /// inverse of its particle's moment matrix (exact gradients of linear
-    /// fields on any arrangement; default `false`).
+    /// Whether the kernel gradients of the force pass are corrected by the
+    /// inverse of their particle's moment matrix (exact gradients of linear
+    /// fields on any arrangement; not where the neighbours' densities span
+    /// more than 1.5; default `false`).
     #[serde(default)]
     pub gradient_correction: bool,
     /// Artificial viscosity (schemes that take dissipation; default:

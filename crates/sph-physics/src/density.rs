@@ -89,7 +89,8 @@ pub struct DensityParameters {
     /// ```
     ///
     /// which makes the gradient of a linear field exact on any particle
-    /// arrangement (Bonet & Lok 1999, eq. 45). On a lattice deformed along
+    /// arrangement (Bonet & Lok 1999, eq. 45); not where a shock or a
+    /// contact lies in the support ([`CORRECTION_CONTRAST`]). On a lattice deformed along
     /// one axis, as in a planar shock tube in 2D or 3D, `M` is not the
     /// identity (M6 at `eta = 1` on a close-packed lattice stretched 2.35
     /// times: `M_xx = 0.91`) and the uncorrected pressure force is that much
