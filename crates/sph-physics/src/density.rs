@@ -556,6 +556,28 @@ fn energy_density<K: Kernel, const D: usize>(
 }
 
 /// `div v_i`, `|curl v_i|` and the norm of the shear from the velocity
+/// The neighbours `j` of `i` in `list` inside `i`'s support, other than
+/// those at `i`'s position, with `x_i - x_j`, `r` and `dW/dr(r, h_i)`: the
+/// loop of the passes that sum over `grad_i W(x_ij, h_i)`.
+fn kernel_slopes<'a, K: Kernel, const D: usize>(
+    kernel: K,
+    domain: &'a Domain<D>,
+    p: &'a Particles<D>,
+    list: &'a NeighbourList,
+    i: usize,
+) -> impl Iterator<Item = (usize, Vector<D>, f64, f64)> + 'a {
+    let h = p.smoothing_length[i];
+    list.separations(i, domain, &p.position)
+        .filter_map(move |(j, dx)| {
+            let r = dx.norm();
+            if r == 0.0 {
+                return None;
+            }
+            let dw = kernel.dw_dr::<D>(r, h);
+            (dw != 0.0).then_some((j, dx, r, dw))
+        })
+}
+
 /// The largest correction the force pass applies: where `M_i` has a
 /// diagonal entry outside `[1/LIMIT, LIMIT]` or a determinant below
 /// `LIMIT^-D` (a particle near a vacuum or a free surface, whose
@@ -594,15 +616,7 @@ pub fn gradient_correction_pass<K: Kernel, const D: usize>(
         .map(|i| {
             let mut m = [[0.0; D]; D];
             let (mut lowest, mut highest) = (p.density[i], p.density[i]);
-            for (j, dx) in list.separations(i, domain, &p.position) {
-                let r = dx.norm();
-                if r == 0.0 {
-                    continue;
-                }
-                let dw = kernel.dw_dr::<D>(r, p.smoothing_length[i]);
-                if dw == 0.0 {
-                    continue;
-                }
+            for (j, dx, r, dw) in kernel_slopes(kernel, domain, p, list, i) {
                 lowest = lowest.min(p.density[j]);
                 highest = highest.max(p.density[j]);
                 // (x_j - x_i)_a (grad_i W)_b = -dx_a dx_b dW/dr / r.
@@ -615,7 +629,7 @@ pub fn gradient_correction_pass<K: Kernel, const D: usize>(
             }
             // Padded to 3 x 3 with the identity: the same determinant and the
             // same inverse in the D x D block.
-            let mut padded = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+            let mut padded = padded_identity();
             for a in 0..D {
                 padded[a][..D].copy_from_slice(&m[a]);
             }
@@ -682,15 +696,7 @@ fn velocity_gradients<K: Kernel, const D: usize>(
         .into_par_iter()
         .map(|i| {
             let mut gradient = [[0.0; D]; D];
-            for (j, dx) in list.separations(i, domain, &p.position) {
-                let r = dx.norm();
-                if r == 0.0 {
-                    continue;
-                }
-                let dw = kernel.dw_dr::<D>(r, p.smoothing_length[i]);
-                if dw == 0.0 {
-                    continue;
-                }
+            for (j, dx, r, dw) in kernel_slopes(kernel, domain, p, list, i) {
                 let grad_w: Vector<D> = dx * (dw / r);
                 let dv = p.velocity[j] - p.velocity[i];
                 for a in 0..D {
