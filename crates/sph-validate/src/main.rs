@@ -7,10 +7,10 @@
 //! plots.
 //!
 //! - `--quick` (default; part of `cargo xtask test-suite`): tube
-//!   resolutions 100, 200, 400 (2D: 100, 200; 3D: 50) and two resolutions
+//!   resolutions 100, 200, 400 (2D: 100, 200; 3D: 25, 50) and two resolutions
 //!   of the others; the report goes to `target/validation/quick/`.
-//! - `--full`: tube resolutions 200, 400, 800 (2D: 100, 200, 400; 3D: 50,
-//!   100), three of the others; the report goes to `docs/validation/`
+//! - `--full`: tube resolutions 200, 400, 800 (2D: 100, 200, 400; 3D: 25,
+//!   50, 100; the 3D blast 25, 50), three of the others; the report goes to `docs/validation/`
 //!   (committed).
 //! - `--record`: writes the measured errors times the margin (1.15) into
 //!   `docs/validation/thresholds.toml` for every case run, instead of
@@ -377,32 +377,42 @@ fn cases(full: bool) -> Vec<Case> {
     // resolution beside each, for the ratio of their L1(rho). The 3D tubes
     // stop at 100 (37,000 particles for Sod, one to three minutes a scheme
     // on two cores; 200 is eight times that), the 3D blast at 50 (at 100 it
-    // takes 4 to 10 minutes a scheme). `sph-antisymmetric` breaks down on
-    // the 1D blast; the full size adds `disph` in 2D.
+    // takes 4 to 14 minutes a scheme). `sph-antisymmetric` breaks down on
+    // the 1D blast; the full size adds `disph`.
     let (tube_2d, tube_3d): (&[u32], &[u32]) = if full {
-        (&[100, 200, 400], &[50, 100])
+        (&[100, 200, 400], &[25, 50, 100])
     } else {
-        (&[100, 200], &[50])
+        (&[100, 200], &[25, 50])
     };
-    let schemes_2d: &[&str] = if full {
+    let schemes_md: &[&str] = if full {
         &["sph", "gradh-sph", "gsph", "disph"]
     } else {
         schemes
     };
-    for (problem, dimension, resolutions, schemes) in [
-        ("sod", 2, tube_2d, schemes_2d),
-        ("blast", 2, tube_2d, schemes_2d),
-        ("sod", 3, tube_3d, schemes),
-        ("blast", 3, &tube_3d[..1], schemes),
+    for (problem, dimension, resolutions) in [
+        ("sod", 2, tube_2d),
+        ("blast", 2, tube_2d),
+        ("sod", 3, tube_3d),
+        ("blast", 3, &tube_3d[..2]),
     ] {
-        add(problem, dimension, "quintic-spline", schemes, resolutions);
-        add(problem, 1, "quintic-spline", schemes, resolutions);
+        add(
+            problem,
+            dimension,
+            "quintic-spline",
+            schemes_md,
+            resolutions,
+        );
+        add(problem, 1, "quintic-spline", schemes_md, resolutions);
     }
     // The kernel-gradient correction, which removes the lattice's moment
     // error behind Sod's rarefaction in 2D, and Wendland C4, which has a
     // smaller moment error and no pairing of the compressed layers behind
-    // the blast's shock (docs/validation/findings.md), on both 2D tubes.
+    // the blast's shock (docs/validation/findings.md), on both 2D tubes,
+    // and C4 on the 3D tubes at their two coarsest resolutions.
     for problem in ["sod", "blast"] {
+        for dimension in [3, 1] {
+            add(problem, dimension, "wendland-c4", schemes, &tube_3d[..2]);
+        }
         for dimension in [2, 1] {
             add(problem, dimension, "wendland-c4", schemes, tube_2d);
             add(
