@@ -15,7 +15,8 @@
 //! - `--record`: writes the measured errors times the margin (1.15) into
 //!   `docs/validation/thresholds.toml` for every case run, instead of
 //!   checking them.
-//! - `--new`: runs only the cases that have no threshold yet (with
+//! - `--new`: runs only the cases that have no threshold yet, and the 1D
+//!   counterparts of new 2D and 3D tubes, for their ratio (with
 //!   `--record`, to record them without running the rest again).
 //!
 //! Run it through `cargo xtask validate`, which builds it in release mode.
@@ -408,10 +409,12 @@ fn cases(full: bool) -> Vec<Case> {
     // error behind Sod's rarefaction in 2D, and Wendland C4, which has a
     // smaller moment error and no pairing of the compressed layers behind
     // the blast's shock (docs/validation/findings.md), on both 2D tubes,
-    // and C4 on the 3D tubes at their two coarsest resolutions.
+    // and C4 on the 3D tubes at 25 and 50 (the quick size: 25; at 50 the
+    // three schemes take two minutes a tube).
+    let c4_3d: &[u32] = if full { &[25, 50] } else { &[25] };
     for problem in ["sod", "blast"] {
         for dimension in [3, 1] {
-            add(problem, dimension, "wendland-c4", schemes, &tube_3d[..2]);
+            add(problem, dimension, "wendland-c4", schemes, c4_3d);
         }
         for dimension in [2, 1] {
             add(problem, dimension, "wendland-c4", schemes, tube_2d);
@@ -586,13 +589,30 @@ fn main() -> ExitCode {
     };
 
     let new_only = args.iter().any(|a| a == "--new");
-    let all: Vec<Case> = cases(full)
+    let chosen: Vec<Case> = cases(full)
         .into_iter()
         .filter(|c| {
             only.as_ref()
                 .is_none_or(|o| o.iter().any(|n| n == c.problem))
         })
-        .filter(|c| !new_only || !thresholds.cases.contains_key(&c.key()))
+        .collect();
+    // With --new, the cases without a threshold, and the 1D counterparts of
+    // the new 2D and 3D tubes (their ratio to 1D needs them).
+    let is_new = |c: &Case| !thresholds.cases.contains_key(&c.key());
+    let all: Vec<Case> = chosen
+        .iter()
+        .filter(|c| {
+            !new_only
+                || is_new(c)
+                || (c.dimension == 1
+                    && chosen.iter().any(|m| {
+                        m.dimension > 1
+                            && is_new(m)
+                            && (m.problem, m.scheme, m.kernel, m.resolution)
+                                == (c.problem, c.scheme, c.kernel, c.resolution)
+                    }))
+        })
+        .cloned()
         .collect();
     let started = std::time::Instant::now();
     // The 1D cases (a few hundred particles: two threads share one such run
@@ -702,7 +722,25 @@ fn main() -> ExitCode {
                 (None, false) => {}
             }
             for m in &o.measures {
-                let max = limit.bounds.get(m.name).copied().unwrap_or(f64::NAN);
+                let Some(&max) = limit.bounds.get(m.name) else {
+                    failures.push(format!(
+                        "{key}: {} has no threshold recorded (record the case)",
+                        m.label
+                    ));
+                    continue;
+                };
+                // A measure that was undefined when recorded (a shock that the
+                // run did not form, so no radius: NaN) passes while it stays
+                // undefined; one that becomes defined asks to be recorded.
+                if max.is_nan() {
+                    if !m.value.is_nan() {
+                        failures.push(format!(
+                            "{key}: {} = {:.4e} was undefined when recorded: record it",
+                            m.label, m.value
+                        ));
+                    }
+                    continue;
+                }
                 if !(m.value <= max) {
                     failures.push(format!(
                         "{key}: {} = {:.4e} exceeds its threshold {max:.4e} by {:.1}%",
