@@ -26,6 +26,10 @@ commands:
                                   --steps, --markdown FILE)
   bench criterion [--quick] [FILTER]
                                   kernel, neighbour-search and pass benchmarks
+  bench --peer pysph [OPTIONS]    this code and PySPH (installed into target/pysph-env)
+                                  on the same particles of the 3D uniform box, side by
+                                  side (--quick: N 1e4; --sizes, --threads, --steps,
+                                  --repeats, --markdown FILE)
   validate [--quick|--full] [--record]
                                   every scheme against exact solutions, with
                                   thresholds and a report (quick: in test-suite;
