@@ -306,16 +306,28 @@ fn our_rate(scheme: &str, side: usize, threads: usize, steps: u64) -> Result<f64
         .current_dir(project_root())
         .output()
         .map_err(|e| format!("bench: could not start `{cargo}`: {e}"))?;
+    // Its line per case ends `: RATE particle-updates/s`.
+    rate_in(&out, &format!("the throughput harness ({scheme})"), |l| {
+        l.strip_suffix(" particle-updates/s")?.rsplit(' ').next()
+    })
+}
+
+/// The rate that `pick` finds in a line of a finished run's standard
+/// output, or an error with the run's output.
+fn rate_in(
+    out: &std::process::Output,
+    what: &str,
+    pick: impl Fn(&str) -> Option<&str>,
+) -> Result<f64, String> {
     let stdout = String::from_utf8_lossy(&out.stdout);
     stdout
         .lines()
-        .find_map(|l| l.strip_suffix(" particle-updates/s"))
-        .and_then(|l| l.rsplit(' ').next())
+        .find_map(&pick)
         .and_then(|r| r.parse().ok())
         .filter(|_| out.status.success())
         .ok_or_else(|| {
             format!(
-                "bench: the throughput harness gave no rate for {scheme}:\n{stdout}{}",
+                "bench: {what} gave no rate:\n{stdout}{}",
                 String::from_utf8_lossy(&out.stderr)
             )
         })
@@ -342,17 +354,8 @@ fn pysph_rate(
         .current_dir(root)
         .output()
         .map_err(|e| format!("bench: could not start {python}: {e}"))?;
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    stdout
-        .lines()
-        .find_map(|l| l.strip_prefix("RATE "))
-        .and_then(|l| l.split(' ').next())
-        .and_then(|r| r.parse().ok())
-        .filter(|_| out.status.success())
-        .ok_or_else(|| {
-            format!(
-                "bench: PySPH ({scheme}) gave no rate:\n{stdout}{}",
-                String::from_utf8_lossy(&out.stderr)
-            )
-        })
+    // `RATE rate particles steps`.
+    rate_in(&out, &format!("PySPH ({scheme})"), |l| {
+        l.strip_prefix("RATE ")?.split(' ').next()
+    })
 }
