@@ -152,27 +152,16 @@ fn peer(args: &[String]) -> Result<(), String> {
     if steps == 0 || repeats == 0 {
         return Err("bench --peer: --steps and --repeats must be at least 1".to_owned());
     }
-    let sides = sizes
-        .split(',')
-        .map(|s| {
-            s.trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|n| *n >= 8.0 && n.is_finite())
-                .map(|n| n.cbrt().round() as usize)
-                .ok_or_else(|| format!("bench: --sizes {s}: give particle counts such as 1e5"))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let threads = threads
-        .split(',')
-        .map(|t| {
-            t.trim()
-                .parse::<usize>()
-                .ok()
-                .filter(|&t| t > 0)
-                .ok_or_else(|| format!("bench: --threads {t}: give positive counts such as 1,2"))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let sides = list_of(&sizes, "--sizes", "particle counts such as 1e5", |s| {
+        let n = s
+            .parse::<f64>()
+            .ok()
+            .filter(|n| *n >= 8.0 && n.is_finite())?;
+        Some(n.cbrt().round() as usize)
+    })?;
+    let threads = list_of(&threads, "--threads", "positive counts such as 1,2", |t| {
+        t.parse::<usize>().ok().filter(|&t| t > 0)
+    })?;
 
     let root = project_root();
     let python = install_pysph(&root)?;
@@ -224,6 +213,20 @@ fn peer(args: &[String]) -> Result<(), String> {
         std::fs::write(&path, &rows).map_err(|e| format!("bench: {path}: {e}"))?;
     }
     Ok(())
+}
+
+/// The comma-separated items of option `key`, each read by `item`; an
+/// error names the item and what `valid` items look like.
+fn list_of<T>(
+    value: &str,
+    key: &str,
+    valid: &str,
+    item: impl Fn(&str) -> Option<T>,
+) -> Result<Vec<T>, String> {
+    value
+        .split(',')
+        .map(|s| item(s.trim()).ok_or_else(|| format!("bench: {key} {s}: give {valid}")))
+        .collect()
 }
 
 fn median(values: &mut [f64]) -> f64 {
