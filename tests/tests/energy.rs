@@ -53,6 +53,7 @@ fn energy_error<const D: usize, S: Scheme<D>>(side: usize, total: f64, steps: us
         integrator: Integrator::Leapfrog,
         skin: 0.1,
         reorder: true,
+        search: sph_neighbours::Search::default(),
     };
     let mut sim =
         Simulation::new(CubicSpline, S::default(), particles, domain, parameters).unwrap();

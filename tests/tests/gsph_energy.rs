@@ -27,6 +27,7 @@ fn parameters() -> SimulationParameters {
         integrator: Integrator::Notes,
         skin: 0.1,
         reorder: true,
+        search: sph_neighbours::Search::default(),
     }
 }
 

@@ -790,6 +790,23 @@ pub struct NeighbourConfig {
     /// summation order across a plane tube, see docs/neighbours.md).
     #[serde(default = "default_reorder")]
     pub reorder: bool,
+    /// How the lists are searched: `"grid"` (cells of about a search
+    /// radius, the default) or `"kdtree"` (kiddo's kd-tree). Both give the
+    /// same lists entry for entry, so the choice changes no result, only the
+    /// time.
+    #[serde(default)]
+    pub search: SearchConfig,
+}
+
+/// The neighbour search (`neighbours.search`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SearchConfig {
+    /// `sph_neighbours::CellGridSearch`.
+    #[default]
+    Grid,
+    /// `sph_neighbours::KdTreeSearch`.
+    Kdtree,
 }
 
 fn default_skin() -> f64 {
@@ -805,6 +822,7 @@ impl Default for NeighbourConfig {
         Self {
             skin: default_skin(),
             reorder: default_reorder(),
+            search: SearchConfig::default(),
         }
     }
 }

@@ -13,7 +13,7 @@ pub use config::{
     CflLengthConfig, CheckpointEvery, ConductionConfig, ConductionSignalConfig, Config,
     ConfigError, EosConfig, Format, GsphConfig, Integrator, InterfaceConfig, InterpolationConfig,
     NeighbourConfig, OutputConfig, ProblemConfig, ProblemKind, ReconstructionConfig,
-    RiemannSolverConfig, SchemeConfig, SmoothingLengthMode, StateConfig, TimeConfig,
+    RiemannSolverConfig, SchemeConfig, SearchConfig, SmoothingLengthMode, StateConfig, TimeConfig,
     ViscosityConfig, ViscosityKind, ViscositySwitchConfig, apply_override, parse_config,
 };
 pub use output::{

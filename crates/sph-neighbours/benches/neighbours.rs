@@ -6,7 +6,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sph_core::{Domain, Vector, unit_ball_volume};
-use sph_neighbours::{KdTreeSearch, NeighbourSearch};
+use sph_neighbours::{CellGridSearch, KdTreeSearch, NeighbourSearch};
 use std::hint::black_box;
 
 // As every binary of the workspace does: see the crate documentation.
@@ -71,6 +71,24 @@ fn neighbours(c: &mut Criterion) {
         group.bench_function(BenchmarkId::new("symmetric", n), |b| {
             b.iter(|| {
                 KdTreeSearch.symmetric(black_box(&domain), black_box(&positions), black_box(&radii))
+            })
+        });
+        assert_eq!(
+            gather,
+            CellGridSearch.gather(&domain, &positions, &radii).unwrap()
+        );
+        group.bench_function(BenchmarkId::new("grid-gather", n), |b| {
+            b.iter(|| {
+                CellGridSearch.gather(black_box(&domain), black_box(&positions), black_box(&radii))
+            })
+        });
+        group.bench_function(BenchmarkId::new("grid-symmetric", n), |b| {
+            b.iter(|| {
+                CellGridSearch.symmetric(
+                    black_box(&domain),
+                    black_box(&positions),
+                    black_box(&radii),
+                )
             })
         });
     }

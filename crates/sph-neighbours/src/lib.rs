@@ -18,8 +18,11 @@
 //! which keeps the lists valid while particles move within a Verlet skin
 //! ([`VerletLists`]) and costs one subtraction per axis.
 //!
-//! Two implementations of the [`NeighbourSearch`] trait: [`KdTreeSearch`] (the
-//! kiddo kd-tree, `O(N log N)`) and [`BruteForce`] (`O(N^2)`, the test oracle).
+//! Three implementations of the [`NeighbourSearch`] trait, which all give the
+//! same lists entry for entry: [`CellGridSearch`] (cells of about a search
+//! radius, `O(N)`, symmetric lists without a transpose), [`KdTreeSearch`]
+//! (the kiddo kd-tree, `O(N log N)`) and [`BruteForce`] (`O(N^2)`, the test
+//! oracle). [`Search`] picks one of the first two at run time.
 //!
 //! # Allocator
 //!
@@ -37,6 +40,7 @@
 
 mod brute_force;
 mod error;
+mod grid;
 mod kdtree;
 mod list;
 mod order;
@@ -45,8 +49,9 @@ mod verlet;
 
 pub use brute_force::BruteForce;
 pub use error::NeighbourError;
+pub use grid::{CellGrid, CellGridSearch};
 pub use kdtree::{KdTreeSearch, PeriodicKdTree};
 pub use list::{NeighbourList, Separations, row_blocks};
 pub use order::space_filling_order;
-pub use search::{ListKind, NeighbourSearch, validate_inputs};
+pub use search::{ListKind, NeighbourSearch, Search, validate_inputs};
 pub use verlet::{VerletLists, VerletState};

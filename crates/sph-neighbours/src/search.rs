@@ -109,3 +109,44 @@ pub fn validate_inputs<const D: usize>(
 /// Particles per parallel work item. Fixed, so that the split (and therefore
 /// nothing at all) depends on the number of threads.
 pub(crate) const CHUNK: usize = 512;
+
+/// One of this crate's fast searches, chosen at run time (the
+/// configuration's `neighbours.search`). Both give the same lists, entry for
+/// entry ([`NeighbourSearch`]'s contract), so the choice changes only the
+/// time a search takes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Search {
+    /// [`crate::CellGridSearch`]: cells of about the median radius (the
+    /// default; 1.25 to 1.4 times kiddo's speed on a 3D lattice of 10^5
+    /// particles, see docs/neighbours.md).
+    #[default]
+    CellGrid,
+    /// [`crate::KdTreeSearch`]: kiddo's kd-tree.
+    KdTree,
+}
+
+impl<const D: usize> NeighbourSearch<D> for Search {
+    fn gather(
+        &self,
+        domain: &Domain<D>,
+        positions: &[Vector<D>],
+        radii: &[f64],
+    ) -> Result<NeighbourList, NeighbourError> {
+        match self {
+            Search::CellGrid => crate::CellGridSearch.gather(domain, positions, radii),
+            Search::KdTree => crate::KdTreeSearch.gather(domain, positions, radii),
+        }
+    }
+
+    fn symmetric(
+        &self,
+        domain: &Domain<D>,
+        positions: &[Vector<D>],
+        radii: &[f64],
+    ) -> Result<NeighbourList, NeighbourError> {
+        match self {
+            Search::CellGrid => crate::CellGridSearch.symmetric(domain, positions, radii),
+            Search::KdTree => crate::KdTreeSearch.symmetric(domain, positions, radii),
+        }
+    }
+}

@@ -507,6 +507,10 @@ pub fn simulation_parameters<const D: usize>(config: &Config) -> SimulationParam
         },
         skin: config.neighbours.skin,
         reorder: config.neighbours.reorder,
+        search: match config.neighbours.search {
+            sph_io::SearchConfig::Grid => sph_neighbours::Search::CellGrid,
+            sph_io::SearchConfig::Kdtree => sph_neighbours::Search::KdTree,
+        },
     }
 }
 

@@ -6,7 +6,7 @@ use sph_core::{
 };
 use sph_kernels::Kernel;
 use sph_neighbours::{
-    KdTreeSearch, ListKind, NeighbourError, VerletLists, VerletState, space_filling_order,
+    ListKind, NeighbourError, Search, VerletLists, VerletState, space_filling_order,
 };
 use sph_physics::timestep::{Limiter, TimeStep, TimeStepParameters, time_step};
 use sph_physics::{
@@ -154,6 +154,8 @@ pub struct SimulationParameters {
     /// neighbours near in memory. It changes the order of the sums over neighbours,
     /// so results move by round-off, not more.
     pub reorder: bool,
+    /// The neighbour search (the same lists whichever is chosen).
+    pub search: Search,
 }
 
 /// A running simulation in `D` dimensions with kernel `K` and scheme `S`.
@@ -168,7 +170,7 @@ pub struct Simulation<const D: usize, K: Kernel, S: Scheme<D>> {
     /// Grad-h factors and velocity gradients of the last density pass.
     pub derived: Derived,
     parameters: SimulationParameters,
-    search: KdTreeSearch,
+    search: Search,
     lists: VerletLists<D>,
     cfl_time: Vec<f64>,
     /// The length of the step being taken (0 before the first), over which
@@ -252,7 +254,7 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
             domain,
             derived: Derived::new(n),
             parameters,
-            search: KdTreeSearch,
+            search: parameters.search,
             lists: VerletLists::new(ListKind::Symmetric, parameters.skin),
             cfl_time,
             step_dt: 0.0,

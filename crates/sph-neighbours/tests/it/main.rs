@@ -1,5 +1,6 @@
-//! The kd-tree search against an independent `O(N^2)` oracle, edge cases,
-//! errors, thread-count determinism and the Verlet rebuild policy.
+//! The kd-tree and cell-grid searches against an independent `O(N^2)`
+//! oracle and against each other, edge cases, errors, thread-count
+//! determinism and the Verlet rebuild policy.
 
 mod oracle;
 
@@ -7,7 +8,8 @@ use oracle::{Case, Oracle};
 use proptest::prelude::*;
 use sph_core::{Boundary, Domain, Vector};
 use sph_neighbours::{
-    BruteForce, KdTreeSearch, ListKind, NeighbourError, NeighbourList, NeighbourSearch, VerletLists,
+    BruteForce, CellGridSearch, KdTreeSearch, ListKind, NeighbourError, NeighbourList,
+    NeighbourSearch, VerletLists,
 };
 
 /// Every list of `list` against the oracle, for one kind.
@@ -39,14 +41,23 @@ fn check_against_oracle<const D: usize>(
     }
 }
 
+/// Every search against the oracle, and the fast searches against
+/// [`BruteForce`] entry for entry: the trait asks for exactly its lists,
+/// boundary pairs included, so that the choice of search changes no bit of a
+/// run.
 fn check_case<const D: usize>(case: &Case<D>) {
     let oracle = Oracle::new(case);
-    for search in [&KdTreeSearch as &dyn NeighbourSearch<D>, &BruteForce] {
-        for kind in [ListKind::Gather, ListKind::Symmetric] {
+    for kind in [ListKind::Gather, ListKind::Symmetric] {
+        let exact = BruteForce
+            .build(kind, &case.domain, &case.positions, &case.radii)
+            .unwrap();
+        check_against_oracle(case, &oracle, kind, &exact);
+        for search in [&KdTreeSearch as &dyn NeighbourSearch<D>, &CellGridSearch] {
             let list = search
                 .build(kind, &case.domain, &case.positions, &case.radii)
                 .unwrap();
             check_against_oracle(case, &oracle, kind, &list);
+            assert_eq!(list, exact, "{kind:?} lists differ from brute force");
         }
     }
 }
@@ -166,14 +177,18 @@ fn a_periodic_lattice_has_the_exact_neighbour_count() {
         }
     }
     let radii = vec![0.15; positions.len()];
-    let list = KdTreeSearch.gather(&domain, &positions, &radii).unwrap();
-    assert!((0..list.len()).all(|i| list.count(i) == 18));
     let case = Case {
         domain,
         positions,
         radii,
     };
-    check_against_oracle(&case, &Oracle::new(&case), ListKind::Gather, &list);
+    for search in [&KdTreeSearch as &dyn NeighbourSearch<3>, &CellGridSearch] {
+        let list = search
+            .gather(&case.domain, &case.positions, &case.radii)
+            .unwrap();
+        assert!((0..list.len()).all(|i| list.count(i) == 18));
+        check_against_oracle(&case, &Oracle::new(&case), ListKind::Gather, &list);
+    }
 }
 
 #[test]
@@ -198,67 +213,70 @@ fn equal_and_wildly_different_smoothing_lengths() {
 fn bad_inputs_are_reported_not_panicked_on() {
     let domain = unit_box::<2>(Boundary::Periodic);
     let p = [Vector([0.1, 0.2]), Vector([0.3, 0.4])];
-    let search = KdTreeSearch;
-    assert_eq!(search.gather(&domain, &[], &[]), Err(NeighbourError::Empty));
-    assert!(matches!(
-        search.gather(&domain, &p, &[0.1]),
-        Err(NeighbourError::LengthMismatch {
-            positions: 2,
-            radii: 1
-        })
-    ));
-    assert!(matches!(
-        search.gather(&domain, &[p[0], Vector([f64::NAN, 0.0])], &[0.1, 0.1]),
-        Err(NeighbourError::NonFinitePosition {
-            index: 1,
-            axis: 0,
-            ..
-        })
-    ));
-    assert!(matches!(
-        search.gather(&domain, &p, &[0.1, 0.0]),
-        Err(NeighbourError::InvalidRadius { index: 1, .. })
-    ));
-    assert!(matches!(
-        search.gather(&domain, &p, &[0.1, f64::INFINITY]),
-        Err(NeighbourError::InvalidRadius { index: 1, .. })
-    ));
-    let err = search.gather(&domain, &p, &[0.5, 0.51]).unwrap_err();
-    assert!(matches!(
-        err,
-        NeighbourError::RadiusExceedsHalfPeriod {
-            index: 1,
-            axis: 0,
-            ..
-        }
-    ));
-    assert!(err.to_string().contains("half the periodic box"), "{err}");
-    // The same radius is fine on open axes.
-    let open = unit_box::<2>(Boundary::Open);
-    assert!(search.gather(&open, &p, &[0.5, 5.0]).is_ok());
+    for search in [&KdTreeSearch as &dyn NeighbourSearch<2>, &CellGridSearch] {
+        assert_eq!(search.gather(&domain, &[], &[]), Err(NeighbourError::Empty));
+        assert!(matches!(
+            search.gather(&domain, &p, &[0.1]),
+            Err(NeighbourError::LengthMismatch {
+                positions: 2,
+                radii: 1
+            })
+        ));
+        assert!(matches!(
+            search.gather(&domain, &[p[0], Vector([f64::NAN, 0.0])], &[0.1, 0.1]),
+            Err(NeighbourError::NonFinitePosition {
+                index: 1,
+                axis: 0,
+                ..
+            })
+        ));
+        assert!(matches!(
+            search.gather(&domain, &p, &[0.1, 0.0]),
+            Err(NeighbourError::InvalidRadius { index: 1, .. })
+        ));
+        assert!(matches!(
+            search.gather(&domain, &p, &[0.1, f64::INFINITY]),
+            Err(NeighbourError::InvalidRadius { index: 1, .. })
+        ));
+        let err = search.gather(&domain, &p, &[0.5, 0.51]).unwrap_err();
+        assert!(matches!(
+            err,
+            NeighbourError::RadiusExceedsHalfPeriod {
+                index: 1,
+                axis: 0,
+                ..
+            }
+        ));
+        assert!(err.to_string().contains("half the periodic box"), "{err}");
+        // The same radius is fine on open axes.
+        let open = unit_box::<2>(Boundary::Open);
+        assert!(search.gather(&open, &p, &[0.5, 5.0]).is_ok());
+    }
 }
 
 #[test]
 fn lists_do_not_depend_on_the_number_of_threads() {
     let case = Case::<3>::random(11, 6000, true, 0b011, 30.0);
-    let build = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| {
-                let g = KdTreeSearch
-                    .gather(&case.domain, &case.positions, &case.radii)
-                    .unwrap();
-                let s = KdTreeSearch
-                    .symmetric(&case.domain, &case.positions, &case.radii)
-                    .unwrap();
-                (g, s)
-            })
-    };
-    let one = build(1);
-    assert_eq!(one, build(2));
-    assert_eq!(one, build(5));
+    for search in [&KdTreeSearch as &dyn NeighbourSearch<3>, &CellGridSearch] {
+        let build = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| {
+                    let g = search
+                        .gather(&case.domain, &case.positions, &case.radii)
+                        .unwrap();
+                    let s = search
+                        .symmetric(&case.domain, &case.positions, &case.radii)
+                        .unwrap();
+                    (g, s)
+                })
+        };
+        let one = build(1);
+        assert_eq!(one, build(2));
+        assert_eq!(one, build(5));
+    }
 }
 
 #[test]
