@@ -154,12 +154,20 @@ impl<const D: usize> Domain<D> {
         let mut out = dx;
         for axis in 0..D {
             // period = 0 on open axes, so this is the identity there. The
-            // nearest whole number of periods is sign(s) trunc(|s| + 1/2),
-            // with the truncation done by a cast: `f64::round` is a libm call
-            // on baseline x86_64, too slow for the inner loop of every pass.
+            // nearest whole number of periods is sign(s) trunc(|s| + 1/2)
+            // (`f64::round` is a libm call on baseline x86_64, too slow for
+            // the inner loop of every pass). Between particles inside the
+            // box |s| < 1, so the truncation is 0 or 1: a comparison, not a
+            // conversion (which also tests for NaN and overflow); the cast
+            // is left for separations of a period or more.
             let s = dx[axis] * self.inverse_period[axis];
-            let periods = ((s.abs() + 0.5) as i64 as f64).copysign(s);
-            out[axis] = dx[axis] - self.period[axis] * periods;
+            let t = s.abs() + 0.5;
+            let whole = if t < 2.0 {
+                f64::from(u8::from(t >= 1.0))
+            } else {
+                t as i64 as f64
+            };
+            out[axis] = dx[axis] - self.period[axis] * whole.copysign(s);
         }
         out
     }
@@ -228,6 +236,39 @@ mod tests {
             Domain::<1>::periodic(Vector([0.0]), Vector([f64::INFINITY])),
             Err(DomainError::NotFinite { axis: 0, .. })
         ));
+    }
+
+    /// The comparison gives the same bits as the truncation by a cast
+    /// that it replaces, `sign(s) trunc(|s| + 1/2)`, at the thresholds and
+    /// beyond a period.
+    #[test]
+    fn minimum_image_rounds_as_the_cast_does() {
+        let domain = Domain::<1>::periodic(Vector([-0.5]), Vector([0.7])).unwrap();
+        let l = domain.size()[0];
+        let cast = |dx: f64| {
+            let s = dx * (1.0 / l);
+            dx - l * ((s.abs() + 0.5) as i64 as f64).copysign(s)
+        };
+        let mut cases = vec![0.0, -0.0, 1e-300, f64::NAN, 1e300, -1e300];
+        for k in [0.5, 1.5, 2.5, 1.0, 3.0] {
+            for sign in [1.0, -1.0] {
+                let x: f64 = sign * k * l;
+                cases.extend([x, x.next_up(), x.next_down(), x.next_up().next_up()]);
+            }
+        }
+        let mut state = 7u64;
+        for _ in 0..10_000 {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1);
+            cases.push(((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 8.0 * l);
+        }
+        for dx in cases {
+            let ours = domain.minimum_image(Vector([dx]))[0];
+            assert!(
+                ours.to_bits() == cast(dx).to_bits() || (ours.is_nan() && cast(dx).is_nan()),
+                "dx = {dx:e}: {ours:e} against {:e}",
+                cast(dx)
+            );
+        }
     }
 
     #[test]

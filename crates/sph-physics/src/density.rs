@@ -29,7 +29,7 @@
 //! `q_i = sum_j m_j u_j W(|x_i - x_j|, h_i)` and its derivative `dq_i/dh_i`
 //! (Saitoh & Makino 2013, eq. 12; Hopkins 2013, section 2.2.2).
 
-use crate::Derived;
+use crate::{Derived, surely_beyond};
 use rayon::prelude::*;
 use sph_core::{Domain, Particles, Vector};
 use sph_kernels::Kernel;
@@ -541,7 +541,11 @@ fn energy_density<K: Kernel, const D: usize>(
             let mut q = x_i * kernel.w::<D>(0.0, h);
             let mut dq = x_i * kernel.dw_dh::<D>(0.0, h);
             for (j, dx) in list.separations(i, domain, &p.position) {
-                let r = dx.norm();
+                let r2 = dx.norm_squared();
+                if surely_beyond(r2, K::SUPPORT * h) {
+                    continue;
+                }
+                let r = r2.sqrt();
                 if r >= K::SUPPORT * h {
                     continue;
                 }
@@ -569,7 +573,12 @@ fn kernel_slopes<'a, K: Kernel, const D: usize>(
     let h = p.smoothing_length[i];
     list.separations(i, domain, &p.position)
         .filter_map(move |(j, dx)| {
-            let r = dx.norm();
+            // Beyond the support dW/dr is 0: those are dropped below anyway.
+            let r2 = dx.norm_squared();
+            if surely_beyond(r2, K::SUPPORT * h) {
+                return None;
+            }
+            let r = r2.sqrt();
             if r == 0.0 {
                 return None;
             }

@@ -4,7 +4,7 @@ use crate::conduction::ConductionPair;
 use crate::gradients::Gradients;
 use crate::scheme::{PairGeometry, ParticleView, Scheme};
 use crate::viscosity::ViscosityPair;
-use crate::{Derived, Dissipation};
+use crate::{Derived, Dissipation, surely_beyond};
 use rayon::prelude::*;
 use sph_core::{Domain, Particles, Vector};
 use sph_kernels::Kernel;
@@ -35,31 +35,71 @@ pub struct ForceOutput {
     pub density_rate: Vec<f64>,
 }
 
-/// The state of particle `k` as the pair interaction reads it. Always
-/// inlined into the pair loop, so that the fields a scheme does not read are
-/// never loaded (a call per pair that fills the whole view cost about a
-/// fifth of the pass).
-#[inline(always)]
-fn particle_view<const D: usize, P: Copy>(
-    p: &Particles<D>,
-    derived: &Derived,
-    gradients: Option<&Gradients<D>>,
-    prepared: &[P],
-    k: usize,
-) -> ParticleView<D, P> {
-    ParticleView {
-        velocity: p.velocity[k],
-        mass: p.mass[k],
-        density: p.density[k],
-        pressure: p.pressure[k],
-        internal_energy: p.internal_energy[k],
-        sound_speed: p.sound_speed[k],
-        smoothing_length: p.smoothing_length[k],
-        omega: derived.omega[k],
-        grad_density: gradients.map_or(Vector::ZERO, |g| g.density[k]),
-        grad_pressure: gradients.map_or(Vector::ZERO, |g| g.pressure[k]),
-        grad_velocity: gradients.map_or([Vector::ZERO; D], |g| g.velocity[k]),
-        prepared: prepared[k],
+/// The per-particle arrays that the pair interaction reads, each cut to the
+/// number of particles, so that one test of a neighbour's index against it
+/// stands for the bounds checks of every field (the compiler then drops the
+/// others: about a dozen compares and branches per pair).
+struct Columns<'a, const D: usize, P> {
+    n: usize,
+    velocity: &'a [Vector<D>],
+    mass: &'a [f64],
+    density: &'a [f64],
+    pressure: &'a [f64],
+    internal_energy: &'a [f64],
+    sound_speed: &'a [f64],
+    smoothing_length: &'a [f64],
+    omega: &'a [f64],
+    gradients: Option<GradientColumns<'a, D>>,
+    prepared: &'a [P],
+}
+
+/// The density, pressure and velocity gradients, cut like [`Columns`].
+type GradientColumns<'a, const D: usize> = (&'a [Vector<D>], &'a [Vector<D>], &'a [[Vector<D>; D]]);
+
+impl<'a, const D: usize, P: Copy> Columns<'a, D, P> {
+    fn new(
+        p: &'a Particles<D>,
+        derived: &'a Derived,
+        gradients: Option<&'a Gradients<D>>,
+        prepared: &'a [P],
+    ) -> Self {
+        let n = p.len();
+        Self {
+            n,
+            velocity: &p.velocity[..n],
+            mass: &p.mass[..n],
+            density: &p.density[..n],
+            pressure: &p.pressure[..n],
+            internal_energy: &p.internal_energy[..n],
+            sound_speed: &p.sound_speed[..n],
+            smoothing_length: &p.smoothing_length[..n],
+            omega: &derived.omega[..n],
+            gradients: gradients.map(|g| (&g.density[..n], &g.pressure[..n], &g.velocity[..n])),
+            prepared: &prepared[..n],
+        }
+    }
+
+    /// The state of particle `k` as the pair interaction reads it. Always
+    /// inlined into the pair loop, so that the fields a scheme does not read
+    /// are never loaded (a call per pair that fills the whole view cost
+    /// about a fifth of the pass).
+    #[inline(always)]
+    fn view(&self, k: usize) -> ParticleView<D, P> {
+        assert!(k < self.n, "neighbour index {k} out of range");
+        ParticleView {
+            velocity: self.velocity[k],
+            mass: self.mass[k],
+            density: self.density[k],
+            pressure: self.pressure[k],
+            internal_energy: self.internal_energy[k],
+            sound_speed: self.sound_speed[k],
+            smoothing_length: self.smoothing_length[k],
+            omega: self.omega[k],
+            grad_density: self.gradients.map_or(Vector::ZERO, |g| g.0[k]),
+            grad_pressure: self.gradients.map_or(Vector::ZERO, |g| g.1[k]),
+            grad_velocity: self.gradients.map_or([Vector::ZERO; D], |g| g.2[k]),
+            prepared: self.prepared[k],
+        }
     }
 }
 
@@ -103,6 +143,7 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
         .into_par_iter()
         .map(|i| scheme.prepare_force(i, p, derived))
         .collect();
+    let columns = Columns::new(p, derived, gradients, &prepared);
     let support = K::SUPPORT;
     // The kernel-gradient correction, if the density pass computed it: each
     // side's gradient is multiplied by its own C, so that the pair terms
@@ -140,11 +181,19 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
         .then(|| {
             SharedStore::new(
                 list,
-                |i, j, dx| {
-                    let vi = particle_view(p, derived, gradients, &prepared, i);
-                    let vj = particle_view(p, derived, gradients, &prepared, j);
-                    let r = dx.norm();
-                    if r >= support * vi.smoothing_length.max(vj.smoothing_length) || r == 0.0 {
+                |i, j, dx: Vector<D>| {
+                    let reach = support
+                        * columns
+                            .view(i)
+                            .smoothing_length
+                            .max(columns.view(j).smoothing_length);
+                    let r2 = dx.norm_squared();
+                    if surely_beyond(r2, reach) {
+                        return S::Shared::default();
+                    }
+                    let (vi, vj) = (columns.view(i), columns.view(j));
+                    let r = r2.sqrt();
+                    if r >= reach || r == 0.0 {
                         return S::Shared::default();
                     }
                     scheme.pair_shared(&vi, &vj, &geometry_of(i, j, &vi, &vj, dx, r))
@@ -157,15 +206,20 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
     let results: Vec<(Vector<D>, f64, f64, f64)> = (0..p.len())
         .into_par_iter()
         .map(|i| {
-            let vi = particle_view(p, derived, gradients, &prepared, i);
+            let vi = columns.view(i);
             let mut acceleration = Vector::ZERO;
             let mut du = 0.0;
             let mut cfl = vi.smoothing_length / vi.sound_speed;
             let mut density_rate = 0.0;
             for (t, (j, dx)) in list.separations(i, domain, &p.position).enumerate() {
-                let vj = particle_view(p, derived, gradients, &prepared, j);
-                let r = dx.norm();
-                if r >= support * vi.smoothing_length.max(vj.smoothing_length) {
+                let reach = support * vi.smoothing_length.max(columns.view(j).smoothing_length);
+                let r2 = dx.norm_squared();
+                if surely_beyond(r2, reach) {
+                    continue;
+                }
+                let vj = columns.view(j);
+                let r = r2.sqrt();
+                if r >= reach {
                     continue;
                 }
                 let dv = vi.velocity - vj.velocity;

@@ -1,7 +1,7 @@
 //! SPH gradient estimates of density, pressure and velocity, for the MUSCL
 //! reconstruction of Godunov SPH.
 
-use crate::Derived;
+use crate::{Derived, surely_beyond};
 use rayon::prelude::*;
 use sph_core::{Domain, Particles, Vector};
 use sph_kernels::Kernel;
@@ -45,7 +45,11 @@ pub fn gradient_pass<K: Kernel, const D: usize>(
             let mut g_v = [Vector::ZERO; D];
             let h = p.smoothing_length[i];
             for (j, dx) in list.separations(i, domain, &p.position) {
-                let r = dx.norm();
+                let r2 = dx.norm_squared();
+                if surely_beyond(r2, K::SUPPORT * h) {
+                    continue;
+                }
+                let r = r2.sqrt();
                 if r == 0.0 || r >= K::SUPPORT * h {
                     continue;
                 }

@@ -94,3 +94,14 @@ impl Derived {
         gather(&mut self.gradient_correction, order);
     }
 }
+
+/// True if a pair at squared separation `r2` surely lies at or beyond
+/// `reach`: `sqrt(r2) >= reach` whatever the rounding (the product's and the
+/// root's roundings are each below one part in 2^52). The pair loops skip
+/// such candidates of the Verlet skin (a quarter of the list in 3D) before
+/// taking a root, and decide the others on `r = sqrt(r2)` as before, so no
+/// result changes.
+#[inline(always)]
+pub(crate) fn surely_beyond(r2: f64, reach: f64) -> bool {
+    r2 >= reach * reach * (1.0 + 4.0 * f64::EPSILON)
+}
