@@ -1,6 +1,11 @@
 //! Compressed neighbour lists.
 
 use crate::search::CHUNK;
+
+/// Chunks of rows computed at once in [`NeighbourList::from_rows`]: enough
+/// work items to keep the threads busy, few enough rows to be a small
+/// part of the lists (64 x 512 particles).
+const CHUNKS_PER_BATCH: usize = 64;
 use core::ops::Range;
 use rayon::prelude::*;
 use sph_core::{Domain, Vector};
@@ -18,22 +23,6 @@ pub struct NeighbourList {
 }
 
 impl NeighbourList {
-    /// Builds lists from per-particle rows, given in particle order.
-    pub(crate) fn from_chunks(chunks: Vec<(Vec<usize>, Vec<u32>)>) -> Self {
-        let n: usize = chunks.iter().map(|(counts, _)| counts.len()).sum();
-        let total: usize = chunks.iter().map(|(_, idx)| idx.len()).sum();
-        let mut offsets = Vec::with_capacity(n + 1);
-        let mut indices = Vec::with_capacity(total);
-        offsets.push(0);
-        for (counts, idx) in chunks {
-            for c in counts {
-                offsets.push(offsets.last().copied().unwrap_or(0) + c);
-            }
-            indices.extend_from_slice(&idx);
-        }
-        Self { offsets, indices }
-    }
-
     /// Builds lists by running `row(i, &mut out)` for every particle in
     /// parallel; `row` appends the neighbours of `i` to `out` in any order,
     /// possibly with duplicates, which are sorted and removed here.
@@ -55,22 +44,49 @@ impl NeighbourList {
 
     /// As [`from_rows`](Self::from_rows), for a `row` that appends the
     /// neighbours of `i` already sorted and unique.
+    ///
+    /// The rows are computed in parallel in fixed chunks of [`CHUNK`]
+    /// particles, [`CHUNKS_PER_BATCH`] chunks at a time, and each batch is
+    /// appended to the one array and dropped before the next: the rows
+    /// never exist twice in full (the chunks and the joined array were
+    /// about 600 bytes per particle together at 77 neighbours). The array's
+    /// capacity is reserved from the first batch's mean row with a margin;
+    /// pages reserved but never written cost no memory.
     fn from_sorted_rows(n: usize, row: impl Fn(usize, &mut Vec<u32>) + Sync) -> Self {
-        let chunks = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|c| {
-                let range = c * CHUNK..((c + 1) * CHUNK).min(n);
-                let mut counts = Vec::with_capacity(range.len());
-                let mut indices = Vec::new();
-                for i in range {
-                    let start = indices.len();
-                    row(i, &mut indices);
-                    counts.push(indices.len() - start);
+        let chunks = n.div_ceil(CHUNK);
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0usize);
+        let mut indices: Vec<u32> = Vec::new();
+        for first in (0..chunks).step_by(CHUNKS_PER_BATCH) {
+            let batch: Vec<(Vec<usize>, Vec<u32>)> = (first
+                ..(first + CHUNKS_PER_BATCH).min(chunks))
+                .into_par_iter()
+                .map(|c| {
+                    let range = c * CHUNK..((c + 1) * CHUNK).min(n);
+                    let mut counts = Vec::with_capacity(range.len());
+                    let mut rows = Vec::new();
+                    for i in range {
+                        let start = rows.len();
+                        row(i, &mut rows);
+                        counts.push(rows.len() - start);
+                    }
+                    (counts, rows)
+                })
+                .collect();
+            if first == 0 {
+                let rows: usize = batch.iter().map(|(counts, _)| counts.len()).sum();
+                let entries: usize = batch.iter().map(|(_, idx)| idx.len()).sum();
+                let mean = entries as f64 / rows.max(1) as f64;
+                indices.reserve((1.25 * mean * n as f64) as usize + 1024);
+            }
+            for (counts, rows) in batch {
+                for c in counts {
+                    offsets.push(offsets[offsets.len() - 1] + c);
                 }
-                (counts, indices)
-            })
-            .collect();
-        Self::from_chunks(chunks)
+                indices.extend_from_slice(&rows);
+            }
+        }
+        Self { offsets, indices }
     }
 
     /// Number of particles (rows).

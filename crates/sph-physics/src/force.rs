@@ -132,6 +132,11 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
         "scheme {} needs gradients in its force pass",
         S::NAME
     );
+    // The pass writes these and reads neither: out of the particles while
+    // the pair loop borrows them, written in place (no array of results to
+    // copy, 48 bytes per particle in 3D).
+    let mut acceleration = std::mem::take(&mut particles.acceleration);
+    let mut energy_rate = std::mem::take(&mut particles.internal_energy_rate);
     let p = &*particles;
     let dissipation = if S::USES_DISSIPATION {
         *dissipation
@@ -203,85 +208,88 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
             )
         })
         .flatten();
-    let results: Vec<(Vector<D>, f64, f64, f64)> = (0..p.len())
-        .into_par_iter()
-        .map(|i| {
-            let vi = columns.view(i);
-            let mut acceleration = Vector::ZERO;
-            let mut du = 0.0;
-            let mut cfl = vi.smoothing_length / vi.sound_speed;
-            let mut density_rate = 0.0;
-            for (t, (j, dx)) in list.separations(i, domain, &p.position).enumerate() {
-                let reach = support * vi.smoothing_length.max(columns.view(j).smoothing_length);
-                let r2 = dx.norm_squared();
-                if surely_beyond(r2, reach) {
-                    continue;
-                }
-                let vj = columns.view(j);
-                let r = r2.sqrt();
-                if r >= reach {
-                    continue;
-                }
-                let dv = vi.velocity - vj.velocity;
-                let length = match cfl_length {
-                    CflLength::SmoothingLength => vi.smoothing_length.min(vj.smoothing_length),
-                    CflLength::Separation => r,
-                };
-                if r == 0.0 {
-                    // Coincident particles exert no pressure force on each other.
-                    cfl = cfl.min(length / (vi.sound_speed + dv.norm()));
-                    continue;
-                }
-                let geometry = geometry_of(i, j, &vi, &vj, dx, r);
-                density_rate += vj.mass * dv.dot(geometry.grad_w_i);
-                cfl = cfl.min(length / scheme.signal_speed(&vi, &vj, &geometry));
-                let pi = dissipation.viscosity.pi(&ViscosityPair {
-                    dx,
-                    r,
-                    dv,
-                    rho: [vi.density, vj.density],
-                    c: [vi.sound_speed, vj.sound_speed],
-                    h: [vi.smoothing_length, vj.smoothing_length],
-                    strength: [strength[i], strength[j]],
-                });
-                let pair_shared = match &shared {
-                    Some(store) => match store.get(list, i, t, j) {
-                        (value, true) => scheme.mirror_shared(value),
-                        (value, false) => value,
-                    },
-                    // Not a symmetric list: each side computes it.
-                    None if S::SHARES_PAIRS => scheme.pair_shared(&vi, &vj, &geometry),
-                    None => S::Shared::default(),
-                };
-                let (a, e) = scheme.pair(&vi, &vj, &geometry, pi, &pair_shared);
-                acceleration += a;
-                du += e;
-                if let Some(conduction) = &dissipation.conduction {
-                    du += vj.mass
-                        * conduction.du(&ConductionPair {
-                            dx,
-                            r,
-                            dv,
-                            mean_gradient: geometry.mean_gradient(),
-                            rho: [vi.density, vj.density],
-                            p: [vi.pressure, vj.pressure],
-                            u: [vi.internal_energy, vj.internal_energy],
-                        });
-                }
+    let sums = |i: usize| {
+        let vi = columns.view(i);
+        let mut acceleration = Vector::ZERO;
+        let mut du = 0.0;
+        let mut cfl = vi.smoothing_length / vi.sound_speed;
+        let mut density_rate = 0.0;
+        for (t, (j, dx)) in list.separations(i, domain, &p.position).enumerate() {
+            let reach = support * vi.smoothing_length.max(columns.view(j).smoothing_length);
+            let r2 = dx.norm_squared();
+            if surely_beyond(r2, reach) {
+                continue;
             }
-            (acceleration, du, cfl, density_rate / vi.omega)
-        })
-        .collect();
-    let mut output = ForceOutput {
-        cfl_time: Vec::with_capacity(results.len()),
-        density_rate: Vec::with_capacity(results.len()),
+            let vj = columns.view(j);
+            let r = r2.sqrt();
+            if r >= reach {
+                continue;
+            }
+            let dv = vi.velocity - vj.velocity;
+            let length = match cfl_length {
+                CflLength::SmoothingLength => vi.smoothing_length.min(vj.smoothing_length),
+                CflLength::Separation => r,
+            };
+            if r == 0.0 {
+                // Coincident particles exert no pressure force on each other.
+                cfl = cfl.min(length / (vi.sound_speed + dv.norm()));
+                continue;
+            }
+            let geometry = geometry_of(i, j, &vi, &vj, dx, r);
+            density_rate += vj.mass * dv.dot(geometry.grad_w_i);
+            cfl = cfl.min(length / scheme.signal_speed(&vi, &vj, &geometry));
+            let pi = dissipation.viscosity.pi(&ViscosityPair {
+                dx,
+                r,
+                dv,
+                rho: [vi.density, vj.density],
+                c: [vi.sound_speed, vj.sound_speed],
+                h: [vi.smoothing_length, vj.smoothing_length],
+                strength: [strength[i], strength[j]],
+            });
+            let pair_shared = match &shared {
+                Some(store) => match store.get(list, i, t, j) {
+                    (value, true) => scheme.mirror_shared(value),
+                    (value, false) => value,
+                },
+                // Not a symmetric list: each side computes it.
+                None if S::SHARES_PAIRS => scheme.pair_shared(&vi, &vj, &geometry),
+                None => S::Shared::default(),
+            };
+            let (a, e) = scheme.pair(&vi, &vj, &geometry, pi, &pair_shared);
+            acceleration += a;
+            du += e;
+            if let Some(conduction) = &dissipation.conduction {
+                du += vj.mass
+                    * conduction.du(&ConductionPair {
+                        dx,
+                        r,
+                        dv,
+                        mean_gradient: geometry.mean_gradient(),
+                        rho: [vi.density, vj.density],
+                        p: [vi.pressure, vj.pressure],
+                        u: [vi.internal_energy, vj.internal_energy],
+                    });
+            }
+        }
+        (acceleration, du, cfl, density_rate / vi.omega)
     };
-    for (i, (a, du, cfl, density_rate)) in results.into_iter().enumerate() {
-        particles.acceleration[i] = a;
-        particles.internal_energy_rate[i] = du;
-        output.cfl_time.push(cfl);
-        output.density_rate.push(density_rate);
-    }
+    let n = p.len();
+    let mut output = ForceOutput {
+        cfl_time: vec![0.0; n],
+        density_rate: vec![0.0; n],
+    };
+    acceleration
+        .par_iter_mut()
+        .zip(energy_rate.par_iter_mut())
+        .zip(output.cfl_time.par_iter_mut())
+        .zip(output.density_rate.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (((a, du), cfl), rate))| {
+            (*a, *du, *cfl, *rate) = sums(i);
+        });
+    particles.acceleration = acceleration;
+    particles.internal_energy_rate = energy_rate;
     output
 }
 
