@@ -34,6 +34,16 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// be mostly empty, and their count is bounded by enlarging them instead.
 const CELLS_PER_PARTICLE: usize = 2;
 
+/// Above this mean ratio of the volumes that the symmetric lists' direct
+/// queries would scan to the gather queries', the symmetric lists are built
+/// from the gather lists and their transpose ([`CellGrid::symmetric`]).
+/// Measured at the list builds of whole runs: 1.00-1.08 on the benchmark's
+/// jittered 3D lattice and in the first steps of the 3D blast at 46^3,
+/// 1.8-2.3 in the 2D hydrostatic square at 32 (densities 4 and 1), 5.3 in
+/// the 2D blast at 100 by t = 0.1 (the hot centre's `h` several times the
+/// shell's).
+const MAX_INFLATION: f64 = 2.0;
+
 /// Neighbour search on a grid of cells of about the median search radius,
 /// rebuilt for every search (`O(N)`).
 ///
@@ -346,8 +356,27 @@ impl<'a, const D: usize> CellGrid<'a, D> {
 
     /// Symmetric lists for the given radii (validated by the caller), built
     /// directly: see the module docs.
+    ///
+    /// Where a few large balls would inflate many queries (one particle
+    /// whose radius spans the box marks every cell, and every query would
+    /// then scan the whole box), the lists are the gather lists and their
+    /// transpose instead, as [`NeighbourList::symmetrised`] builds them:
+    /// the same lists, at the kd-tree's cost.
     pub fn symmetric(&self, radii: &[f64]) -> NeighbourList {
         let reach = self.reach(radii);
+        // The volume the direct queries would scan, over the gather
+        // queries' (a serial sum: the same decision for any number of
+        // threads, though either choice gives the same lists).
+        let inflation: f64 = radii
+            .iter()
+            .zip(&self.cell_of)
+            .map(|(&r, &c)| (reach[c as usize].max(r) / r).powi(D as i32))
+            .sum::<f64>()
+            / radii.len() as f64;
+        if inflation > MAX_INFLATION {
+            drop(reach);
+            return self.gather(radii).symmetrised();
+        }
         // The radii in cell order, read with the positions.
         let ordered: Vec<f64> = self.index.par_iter().map(|&j| radii[j as usize]).collect();
         NeighbourList::from_rows(self.positions.len(), |i, out| {

@@ -210,6 +210,23 @@ fn equal_and_wildly_different_smoothing_lengths() {
 }
 
 #[test]
+fn one_ball_spanning_the_box_among_small_ones() {
+    // The grid's symmetric lists then come from the gather lists and their
+    // transpose (the direct queries would all scan the whole box); the
+    // lists are the same either way.
+    for periodic in [0b111, 0b000] {
+        let mut case = Case::<3>::random(8, 1500, false, periodic, 1.0);
+        let small = case.radii.iter().copied().fold(f64::INFINITY, f64::min);
+        case.radii.fill(small);
+        let side = (0..3)
+            .map(|a| case.domain.size()[a])
+            .fold(f64::INFINITY, f64::min);
+        case.radii[700] = 0.5 * side;
+        check_case(&case);
+    }
+}
+
+#[test]
 fn bad_inputs_are_reported_not_panicked_on() {
     let domain = unit_box::<2>(Boundary::Periodic);
     let p = [Vector([0.1, 0.2]), Vector([0.3, 0.4])];
