@@ -36,9 +36,11 @@ pub struct ForceOutput {
 }
 
 /// The per-particle arrays that the pair interaction reads, each cut to the
-/// number of particles, so that one test of a neighbour's index against it
-/// stands for the bounds checks of every field (the compiler then drops the
-/// others: about a dozen compares and branches per pair).
+/// number of particles and tested once against a neighbour's index, which
+/// lets the compiler drop the per-field bounds checks where it sees the
+/// equal lengths (the loop had about a dozen compares and branches per pair;
+/// with the root skipped beyond the support the force pass took 13% less
+/// time, docs/performance.md).
 struct Columns<'a, const D: usize, P> {
     n: usize,
     velocity: &'a [Vector<D>],
