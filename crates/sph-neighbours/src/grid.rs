@@ -118,7 +118,7 @@ pub struct CellGrid<'a, const D: usize> {
     positions: &'a [Vector<D>],
     axes: [Axis; D],
     /// The positions wrapped into the box, in cell order.
-    points: Vec<[f64; D]>,
+    points: Vec<Vector<D>>,
     /// The particle index of each entry of `points`.
     index: Vec<u32>,
     /// Cell `c` (axis 0 fastest) holds `points[start[c]..start[c + 1]]`.
@@ -148,7 +148,7 @@ impl CellGridSearch {
 impl<'a, const D: usize> CellGrid<'a, D> {
     fn new(domain: &'a Domain<D>, positions: &'a [Vector<D>], width: f64) -> Self {
         let n = positions.len();
-        let wrapped: Vec<[f64; D]> = positions.par_iter().map(|&x| domain.wrap(x).0).collect();
+        let wrapped: Vec<Vector<D>> = positions.par_iter().map(|&x| domain.wrap(x)).collect();
         let mut lower = [f64::INFINITY; D];
         let mut upper = [f64::NEG_INFINITY; D];
         for w in &wrapped {
@@ -214,7 +214,7 @@ impl<'a, const D: usize> CellGrid<'a, D> {
                 }
             }
         }
-        let cell_index = |w: &[f64; D]| -> usize {
+        let cell_index = |w: &Vector<D>| -> usize {
             let mut c = 0;
             for a in (0..D).rev() {
                 c = c * axes[a].cells + axes[a].cell(w[a]);
@@ -232,7 +232,7 @@ impl<'a, const D: usize> CellGrid<'a, D> {
             start[c + 1] += start[c];
         }
         let mut fill = start.clone();
-        let mut points = vec![[0.0; D]; n];
+        let mut points = vec![Vector::ZERO; n];
         let mut index = vec![0u32; n];
         for (i, &c) in cell_of.iter().enumerate() {
             let slot = &mut fill[c as usize];
@@ -255,25 +255,33 @@ impl<'a, const D: usize> CellGrid<'a, D> {
         }
     }
 
+    /// Per axis, the range of cell coordinates that `[w - reach, w + reach]`
+    /// overlaps ([`Axis::span`]); `None` if it misses the grid on an axis.
+    #[inline(always)]
+    fn spans(&self, w: Vector<D>, reach: f64) -> Option<[(i64, i64); D]> {
+        let spans: [(i64, i64); D] = core::array::from_fn(|a| self.axes[a].span(w[a], reach));
+        spans.iter().all(|(lo, hi)| lo <= hi).then_some(spans)
+    }
+
     /// Calls `visit(first, points, q)` for each run of consecutive cells
     /// that the cube of half-side `reach` around `w` overlaps (each image
     /// once): `points` are the run's wrapped positions, from slot `first`
     /// on, and `q` is `w` shifted into the frame of their image (so that
     /// `q - p` is the separation from an image at `p`).
     #[inline(always)]
-    fn runs(&self, w: &[f64; D], reach: f64, mut visit: impl FnMut(usize, &[[f64; D]], [f64; D])) {
-        let mut spans = [(0i64, 0i64); D];
-        let mut combinations = 1usize;
-        for a in 0..D {
-            let (lo, hi) = self.axes[a].span(w[a], reach);
-            if hi < lo {
-                return;
-            }
-            spans[a] = (lo, hi);
-            if a > 0 {
-                combinations *= (hi - lo + 1) as usize;
-            }
-        }
+    fn runs(
+        &self,
+        w: Vector<D>,
+        reach: f64,
+        mut visit: impl FnMut(usize, &[Vector<D>], Vector<D>),
+    ) {
+        let Some(spans) = self.spans(w, reach) else {
+            return;
+        };
+        let combinations: usize = spans[1..]
+            .iter()
+            .map(|(lo, hi)| (hi - lo + 1) as usize)
+            .product();
         let first = self.axes[0];
         for combination in 0..combinations {
             // The cell of every axis but the first, and the position of the
@@ -281,7 +289,7 @@ impl<'a, const D: usize> CellGrid<'a, D> {
             let mut rest = combination;
             let mut base = 0usize;
             let mut stride = first.cells;
-            let mut shifted = *w;
+            let mut shifted = w;
             for a in 1..D {
                 let (lo, hi) = spans[a];
                 let count = (hi - lo + 1) as usize;
@@ -327,8 +335,8 @@ impl<'a, const D: usize> CellGrid<'a, D> {
     /// The wrapped position of particle `i` and the reach of a scan for a
     /// query of `radius` (wide enough for the scan's rounding).
     #[inline(always)]
-    fn query(&self, i: usize, radius: f64) -> ([f64; D], f64) {
-        let w = self.domain.wrap(self.positions[i]).0;
+    fn query(&self, i: usize, radius: f64) -> (Vector<D>, f64) {
+        let w = self.domain.wrap(self.positions[i]);
         (w, radius + 2.0 * self.slop + 1e-6 * self.min_width)
     }
 
@@ -338,9 +346,9 @@ impl<'a, const D: usize> CellGrid<'a, D> {
             let radius = radii[i];
             let (inside, outside) = self.bounds(radius);
             let (w, reach) = self.query(i, radius);
-            self.runs(&w, reach, |first, points, q| {
+            self.runs(w, reach, |first, points, q| {
                 for (t, p) in points.iter().enumerate() {
-                    let r2 = squared_distance(&q, p);
+                    let r2 = (q - *p).norm_squared();
                     if r2 < outside {
                         let j = self.index[first + t];
                         if j as usize != i
@@ -385,10 +393,10 @@ impl<'a, const D: usize> CellGrid<'a, D> {
             let (w, scan_reach) = self.query(i, query);
             let (_, outside) = self.bounds(query);
             let margin = self.slop + 1e-12 * query;
-            self.runs(&w, scan_reach, |first, points, q| {
+            self.runs(w, scan_reach, |first, points, q| {
                 let radii = &ordered[first..first + points.len()];
                 for (t, (p, &r_j)) in points.iter().zip(radii).enumerate() {
-                    let r2 = squared_distance(&q, p);
+                    let r2 = (q - *p).norm_squared();
                     if r2 < outside {
                         let j = self.index[first + t];
                         let radius = r_i.max(r_j);
@@ -416,20 +424,20 @@ impl<'a, const D: usize> CellGrid<'a, D> {
         (0..self.positions.len()).into_par_iter().for_each(|j| {
             let (w, reach) = self.query(j, radii[j]);
             let bits = radii[j].to_bits();
-            let mut spans = [(0i64, 0i64); D];
-            let mut combinations = 1usize;
-            for a in 0..D {
-                let (mut lo, mut hi) = self.axes[a].span(w[a], reach);
-                if self.axes[a].period.is_some() && hi - lo + 1 > self.axes[a].cells as i64 {
-                    // Every cell of the axis once.
-                    (lo, hi) = (0, self.axes[a].cells as i64 - 1);
+            let Some(mut spans) = self.spans(w, reach) else {
+                return;
+            };
+            for (span, axis) in spans.iter_mut().zip(&self.axes) {
+                if span.1 - span.0 + 1 > axis.cells as i64 {
+                    // Every cell of a periodic axis once (an open axis's
+                    // span is already clamped to its cells).
+                    *span = (0, axis.cells as i64 - 1);
                 }
-                if hi < lo {
-                    return;
-                }
-                spans[a] = (lo, hi);
-                combinations *= (hi - lo + 1) as usize;
             }
+            let combinations: usize = spans
+                .iter()
+                .map(|(lo, hi)| (hi - lo + 1) as usize)
+                .product();
             for combination in 0..combinations {
                 let mut rest = combination;
                 let mut cell = 0usize;
@@ -452,22 +460,24 @@ impl<'a, const D: usize> CellGrid<'a, D> {
     }
 }
 
-/// `|q - p|^2`.
-#[inline(always)]
-fn squared_distance<const D: usize>(q: &[f64; D], p: &[f64; D]) -> f64 {
-    let mut r2 = 0.0;
-    for a in 0..D {
-        let d = q[a] - p[a];
-        r2 += d * d;
-    }
-    r2
-}
-
 /// The median of the radii: the grid's cell width.
 fn median(radii: &[f64]) -> f64 {
     let mut sorted = radii.to_vec();
     let middle = sorted.len() / 2;
     *sorted.select_nth_unstable_by(middle, f64::total_cmp).1
+}
+
+impl CellGridSearch {
+    /// The inputs checked, then the grid of cells of the median radius.
+    fn validated_grid<'a, const D: usize>(
+        &self,
+        domain: &'a Domain<D>,
+        positions: &'a [Vector<D>],
+        radii: &[f64],
+    ) -> Result<CellGrid<'a, D>, NeighbourError> {
+        validate_inputs(domain, positions, radii)?;
+        Ok(self.grid(domain, positions, median(radii)))
+    }
 }
 
 impl<const D: usize> NeighbourSearch<D> for CellGridSearch {
@@ -477,8 +487,7 @@ impl<const D: usize> NeighbourSearch<D> for CellGridSearch {
         positions: &[Vector<D>],
         radii: &[f64],
     ) -> Result<NeighbourList, NeighbourError> {
-        validate_inputs(domain, positions, radii)?;
-        Ok(self.grid(domain, positions, median(radii)).gather(radii))
+        Ok(self.validated_grid(domain, positions, radii)?.gather(radii))
     }
 
     fn symmetric(
@@ -487,7 +496,8 @@ impl<const D: usize> NeighbourSearch<D> for CellGridSearch {
         positions: &[Vector<D>],
         radii: &[f64],
     ) -> Result<NeighbourList, NeighbourError> {
-        validate_inputs(domain, positions, radii)?;
-        Ok(self.grid(domain, positions, median(radii)).symmetric(radii))
+        Ok(self
+            .validated_grid(domain, positions, radii)?
+            .symmetric(radii))
     }
 }

@@ -189,11 +189,8 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
             SharedStore::new(
                 list,
                 |i, j, dx: Vector<D>| {
-                    let reach = support
-                        * columns
-                            .view(i)
-                            .smoothing_length
-                            .max(columns.view(j).smoothing_length);
+                    let reach =
+                        support * columns.smoothing_length[i].max(columns.smoothing_length[j]);
                     let r2 = dx.norm_squared();
                     if surely_beyond(r2, reach) {
                         return S::Shared::default();
@@ -217,7 +214,7 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
         let mut cfl = vi.smoothing_length / vi.sound_speed;
         let mut density_rate = 0.0;
         for (t, (j, dx)) in list.separations(i, domain, &p.position).enumerate() {
-            let reach = support * vi.smoothing_length.max(columns.view(j).smoothing_length);
+            let reach = support * vi.smoothing_length.max(columns.smoothing_length[j]);
             let r2 = dx.norm_squared();
             if surely_beyond(r2, reach) {
                 continue;

@@ -170,7 +170,6 @@ pub struct Simulation<const D: usize, K: Kernel, S: Scheme<D>> {
     /// Grad-h factors and velocity gradients of the last density pass.
     pub derived: Derived,
     parameters: SimulationParameters,
-    search: Search,
     lists: VerletLists<D>,
     cfl_time: Vec<f64>,
     /// The length of the step being taken (0 before the first), over which
@@ -254,7 +253,6 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
             domain,
             derived: Derived::new(n),
             parameters,
-            search: parameters.search,
             lists: VerletLists::new(ListKind::Symmetric, parameters.skin),
             cfl_time,
             step_dt: 0.0,
@@ -349,7 +347,8 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
     ///
     /// [`list_state`]: Self::list_state
     pub fn restore_lists(&mut self, state: VerletState<D>) -> Result<(), SimError> {
-        self.lists.restore(&self.search, &self.domain, state)?;
+        self.lists
+            .restore(&self.parameters.search, &self.domain, state)?;
         Ok(())
     }
 
@@ -382,14 +381,18 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
             self.reorder_along_curve();
             radii = support_radii(&self.particles);
         }
-        self.lists
-            .update(&self.search, &self.domain, &self.particles.position, &radii)?;
+        self.lists.update(
+            &self.parameters.search,
+            &self.domain,
+            &self.particles.position,
+            &radii,
+        )?;
         let covered = self.lists.coverage();
         self.times.neighbours += seconds(start);
         let start = Instant::now();
         density_pass(
             self.kernel,
-            &self.search,
+            &self.parameters.search,
             &self.domain,
             &mut self.particles,
             &mut self.derived,
@@ -412,7 +415,7 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
         // Rebuilt only if the new h outgrew the skin.
         let start = Instant::now();
         self.lists.update(
-            &self.search,
+            &self.parameters.search,
             &self.domain,
             &self.particles.position,
             &support_radii(&self.particles),
