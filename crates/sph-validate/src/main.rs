@@ -12,7 +12,7 @@
 //! - `--full`: tube resolutions 200, 400, 800 (2D: 100, 200, 400; 3D: 25,
 //!   50, 100; the 3D blast 25, 50), three of the others; the report goes to `docs/validation/`
 //!   (committed).
-//! - `--record`: writes the measured errors times the margin (1.15) into
+//! - `--record`: writes the measured errors times the margin (1.03) into
 //!   `docs/validation/thresholds.toml` for every case run, instead of
 //!   checking them.
 //! - `--new`: runs only the cases that have no threshold yet, and the 1D
@@ -875,14 +875,15 @@ fn main() -> ExitCode {
         for o in &outcomes {
             let limits = Limits {
                 fails: o.failed.is_some(),
-                order: finest_orders.get(&o.case.key()).map(|&order| {
-                    if order >= MIN_ORDER {
-                        MIN_ORDER
-                    } else {
-                        // Three decimals, rounded down.
-                        ((order - ORDER_SLACK) * 1e3).floor() / 1e3
-                    }
-                }),
+                // A case that is the finest of its series at the other size
+                // (the quick size's 400 is the full size's middle) keeps the
+                // order recorded there.
+                order: match finest_orders.get(&o.case.key()) {
+                    Some(&order) if order >= MIN_ORDER => Some(MIN_ORDER),
+                    // Three decimals, rounded down.
+                    Some(&order) => Some(((order - ORDER_SLACK) * 1e3).floor() / 1e3),
+                    None => thresholds.cases.get(&o.case.key()).and_then(|l| l.order),
+                },
                 bounds: o
                     .measures
                     .iter()
