@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 use sph_kernels::KernelKind;
 use sph_physics::SchemeKind;
+use sph_setups::{Problem, SetupError};
 
 /// A configuration that cannot be used: which key, and why.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -78,109 +79,20 @@ impl PartialEq for Config {
     }
 }
 
-/// The built-in problem kinds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ProblemKind {
-    /// A Riemann problem along x ([`sph_setups::ShockTube`]).
-    ShockTube,
-    /// The Sedov-Taylor blast ([`sph_setups::Sedov`]).
-    Sedov,
-    /// The Gresho-Chan vortex ([`sph_setups::Gresho`]).
-    Gresho,
-    /// Noh's implosion ([`sph_setups::Noh`]).
-    Noh,
-    /// A contact discontinuity in pressure equilibrium
-    /// ([`sph_setups::Contact`]).
-    Contact,
-    /// Saitoh & Makino's (2013) hydrostatic square
-    /// ([`sph_setups::HydrostaticSquare`]).
-    HydrostaticSquare,
-    /// McNally, Lyra & Passy's (2012) Kelvin-Helmholtz instability
-    /// ([`sph_setups::KelvinHelmholtz`]).
-    KelvinHelmholtz,
-    /// A uniform gas with a perturbed lattice and random velocities
-    /// ([`sph_setups::Uniform`]).
-    Uniform,
-}
-
-impl ProblemKind {
-    /// The name in `problem.kind`.
-    pub fn name(self) -> &'static str {
-        match self {
-            ProblemKind::ShockTube => "shock_tube",
-            ProblemKind::Sedov => "sedov",
-            ProblemKind::Gresho => "gresho",
-            ProblemKind::Noh => "noh",
-            ProblemKind::Contact => "contact",
-            ProblemKind::HydrostaticSquare => "hydrostatic_square",
-            ProblemKind::KelvinHelmholtz => "kelvin_helmholtz",
-            ProblemKind::Uniform => "uniform",
-        }
-    }
-
-    /// The `problem` keys this kind reads besides `kind`, `dimension` and
-    /// `resolution`: the first list required, the second optional.
-    pub fn keys(self) -> (&'static [&'static str], &'static [&'static str]) {
-        match self {
-            ProblemKind::ShockTube => (&["left", "right"], &["width", "lattice"]),
-            ProblemKind::Sedov => (&[], &["energy", "density", "pressure", "lattice"]),
-            ProblemKind::Gresho => (&[], &["lattice"]),
-            ProblemKind::Noh => (&[], &["density", "pressure", "speed", "lattice"]),
-            ProblemKind::Contact => (
-                &[],
-                &["rho_left", "rho_right", "pressure", "velocity", "lattice"],
-            ),
-            ProblemKind::HydrostaticSquare => (
-                &[],
-                &[
-                    "rho_inside",
-                    "rho_outside",
-                    "pressure",
-                    "velocity",
-                    "lattice",
-                ],
-            ),
-            ProblemKind::KelvinHelmholtz => (&[], &["lattice"]),
-            ProblemKind::Uniform => (
-                &[],
-                &[
-                    "density",
-                    "pressure",
-                    "jitter",
-                    "velocity_jitter",
-                    "seed",
-                    "lattice",
-                ],
-            ),
-        }
-    }
-}
-
 /// The `problem.lattice` value of the glass start.
 const GLASS: &str = "glass";
 
-/// `[problem]`: `kind`, `dimension` and `resolution`, and the keys of that
-/// kind ([`ProblemKind::keys`]); a key of another kind is an error.
+/// `[problem]`: `kind`, `dimension`, `resolution` and `lattice`, and the
+/// keys of that kind, which the problem declares
+/// ([`sph_setups::Definition::KEYS`]); a key of another kind is an error.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct ProblemConfig {
-    /// The problem kind.
-    pub kind: ProblemKind,
+    /// The problem kind: one of [`sph_setups::Problem::KINDS`].
+    pub kind: String,
     /// 1, 2 or 3.
     pub dimension: usize,
     /// Particles per unit length (shock tubes: along x in the left state).
     pub resolution: f64,
-    /// `shock_tube`: the state for x < 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub left: Option<StateConfig>,
-    /// `shock_tube`: the state for x > 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub right: Option<StateConfig>,
-    /// `shock_tube`: width of the tube across (2D, 3D); default: the
-    /// narrowest that keeps every kernel support below half of it.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub width: Option<f64>,
     /// The arrangement of the particles: `"cubic"` (the default, and for
     /// `shock_tube` in 2D and 3D also `"close-packed"`, its default:
     /// [`sph_setups::TubeLattice`]), or `"glass"`, that lattice relaxed into a
@@ -188,171 +100,17 @@ pub struct ProblemConfig {
     /// `hydrostatic_square`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lattice: Option<String>,
-    /// `sedov`: the energy of the explosion (per unit length in 2D, per
-    /// unit area in 1D); default 1.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub energy: Option<f64>,
-    /// `sedov`, `noh`: the initial density of the gas; default 1.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub density: Option<f64>,
-    /// `sedov`, `noh`: the initial pressure of the gas (the exact solutions
-    /// take it as zero); default 1e-6.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub pressure: Option<f64>,
-    /// `noh`: the inflow speed; default 1.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub speed: Option<f64>,
-    /// `contact`: the density for x < 0; default 1.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rho_left: Option<f64>,
-    /// `contact`: the density for x > 0; default 4.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rho_right: Option<f64>,
-    /// `hydrostatic_square`: the density inside the square; default 4.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rho_inside: Option<f64>,
-    /// `hydrostatic_square`: the density outside; default 1.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rho_outside: Option<f64>,
-    /// `contact`, `hydrostatic_square`: the bulk velocity, `[vx]` for the
-    /// contact (it moves along x), `[vx, vy]` for the square; default 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity: Option<Vec<f64>>,
-    /// `uniform`: the largest displacement of a lattice coordinate, in
-    /// lattice spacings, in `[0, 0.5)`; default 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub jitter: Option<f64>,
-    /// `uniform`: the largest velocity component, in units of the sound
-    /// speed, `>= 0`; default 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity_jitter: Option<f64>,
-    /// `uniform`: the seed of the random displacements and velocities;
-    /// default 1.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub seed: Option<u64>,
+    /// The kind's own keys as given (`left`, `energy`, ...; the user guide
+    /// lists them, and each problem's file declares them).
+    #[serde(flatten)]
+    pub keys: toml::Table,
 }
 
 impl ProblemConfig {
-    /// `problem.energy`, or its default.
-    pub fn energy(&self) -> f64 {
-        self.energy.unwrap_or(1.0)
-    }
-    /// `problem.density`, or its default.
-    pub fn density(&self) -> f64 {
-        self.density.unwrap_or(1.0)
-    }
-    /// `problem.pressure`, or its kind's default (1e-6 for the cold gas
-    /// of `sedov` and `noh`, 2.5 for `contact` and `hydrostatic_square`, 1
-    /// for `uniform`).
-    pub fn pressure(&self) -> f64 {
-        self.pressure.unwrap_or(match self.kind {
-            ProblemKind::Contact | ProblemKind::HydrostaticSquare => 2.5,
-            ProblemKind::Uniform => 1.0,
-            _ => 1e-6,
-        })
-    }
-    /// `problem.rho_left`, or its default (1).
-    pub fn rho_left(&self) -> f64 {
-        self.rho_left.unwrap_or(1.0)
-    }
-    /// `problem.rho_right`, or its default (4).
-    pub fn rho_right(&self) -> f64 {
-        self.rho_right.unwrap_or(4.0)
-    }
-    /// `problem.rho_inside`, or its default (4).
-    pub fn rho_inside(&self) -> f64 {
-        self.rho_inside.unwrap_or(4.0)
-    }
-    /// `problem.rho_outside`, or its default (1).
-    pub fn rho_outside(&self) -> f64 {
-        self.rho_outside.unwrap_or(1.0)
-    }
-    /// `problem.velocity`, or its default (at rest), with `n` components.
-    pub fn velocity(&self, n: usize) -> Vec<f64> {
-        self.velocity.clone().unwrap_or_else(|| vec![0.0; n])
-    }
-    /// The number of components of `problem.velocity` for this kind.
-    fn velocity_components(&self) -> usize {
-        match self.kind {
-            ProblemKind::HydrostaticSquare => 2,
-            _ => 1,
-        }
-    }
-    /// `problem.speed`, or its default.
-    pub fn speed(&self) -> f64 {
-        self.speed.unwrap_or(1.0)
-    }
-    /// The shock tube's lattice: `problem.lattice`, or its default
-    /// (close-packed, also under a glass).
-    pub fn lattice(&self) -> sph_setups::TubeLattice {
-        match self.lattice.as_deref() {
-            None | Some(GLASS) => Default::default(),
-            Some(name) => name.parse().expect("validated"),
-        }
-    }
     /// Whether `problem.lattice = "glass"`.
     pub fn glass(&self) -> bool {
         self.lattice.as_deref() == Some(GLASS)
     }
-    /// `problem.jitter`, or its default (0).
-    pub fn jitter(&self) -> f64 {
-        self.jitter.unwrap_or(0.0)
-    }
-    /// `problem.velocity_jitter`, or its default (0).
-    pub fn velocity_jitter(&self) -> f64 {
-        self.velocity_jitter.unwrap_or(0.0)
-    }
-    /// `problem.seed`, or its default (1).
-    pub fn seed(&self) -> u64 {
-        self.seed.unwrap_or(1)
-    }
-
-    /// The keys given, by name (`left`, `energy`, ...), of those that
-    /// belong to one kind or another.
-    fn given(&self) -> Vec<&'static str> {
-        [
-            ("left", self.left.is_some()),
-            ("right", self.right.is_some()),
-            ("width", self.width.is_some()),
-            ("lattice", self.lattice.is_some()),
-            ("energy", self.energy.is_some()),
-            ("density", self.density.is_some()),
-            ("pressure", self.pressure.is_some()),
-            ("speed", self.speed.is_some()),
-            ("rho_left", self.rho_left.is_some()),
-            ("rho_right", self.rho_right.is_some()),
-            ("rho_inside", self.rho_inside.is_some()),
-            ("rho_outside", self.rho_outside.is_some()),
-            ("velocity", self.velocity.is_some()),
-            ("jitter", self.jitter.is_some()),
-            ("velocity_jitter", self.velocity_jitter.is_some()),
-            ("seed", self.seed.is_some()),
-        ]
-        .into_iter()
-        .filter_map(|(k, given)| given.then_some(k))
-        .collect()
-    }
-
-    /// The shock tube's states (`left`, `right`): present once validated.
-    pub fn states(&self) -> (StateConfig, StateConfig) {
-        (
-            self.left.expect("validated: a shock tube has problem.left"),
-            self.right
-                .expect("validated: a shock tube has problem.right"),
-        )
-    }
-}
-
-/// A uniform state.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct StateConfig {
-    /// Density, > 0.
-    pub rho: f64,
-    /// Velocity along x.
-    pub v: f64,
-    /// Pressure, >= 0.
-    pub p: f64,
 }
 
 /// `[eos]`: the ideal gas.
@@ -968,6 +726,12 @@ pub fn parse_config(text: &str) -> Result<Config, ConfigError> {
         })
     })?;
     config.validate()?;
+    let mut config = config;
+    for key in Problem::keys(&config.problem.kind).expect("validated") {
+        if let Some(value) = config.problem.keys.get_mut(key.name) {
+            key.normalise(value);
+        }
+    }
     Ok(Config {
         given: text.parse().ok(),
         ..config
@@ -1017,6 +781,29 @@ impl Config {
     /// The kernel.
     pub fn kernel(&self) -> KernelKind {
         self.scheme.kernel.parse().expect("validated")
+    }
+
+    /// The problem `[problem]` describes, with `eos.gamma` and
+    /// `time.t_end` ([`sph_setups::Problem::from_parameters`]); an error
+    /// names a key of the problem's with a value of the wrong type or range
+    /// (a validated configuration has none).
+    pub fn problem(&self) -> Result<Problem, SetupError> {
+        let p = &self.problem;
+        Problem::from_parameters(
+            &p.kind,
+            p.resolution,
+            self.eos.gamma,
+            self.time.t_end,
+            p.lattice.as_deref(),
+            &p.keys,
+        )
+        .unwrap_or_else(|| {
+            Err(SetupError::Parameter {
+                key: "problem.kind".into(),
+                value: format!("{:?}", p.kind),
+                requirement: format!("must be one of {}", Problem::KINDS.join(", ")),
+            })
+        })
     }
 
     /// The scheme.
@@ -1069,41 +856,10 @@ impl Config {
     pub fn resolved(&self) -> Config {
         let mut c = self.clone();
         let p = &mut c.problem;
-        let (_, optional) = p.kind.keys();
-        let defaults = [
-            ("energy", self.problem.energy()),
-            ("density", self.problem.density()),
-            ("pressure", self.problem.pressure()),
-            ("speed", self.problem.speed()),
-        ];
-        let densities = [
-            ("rho_left", self.problem.rho_left()),
-            ("rho_right", self.problem.rho_right()),
-            ("rho_inside", self.problem.rho_inside()),
-            ("rho_outside", self.problem.rho_outside()),
-        ];
-        for (key, value) in defaults.into_iter().chain(densities) {
-            if optional.contains(&key) {
-                let slot = match key {
-                    "energy" => &mut p.energy,
-                    "density" => &mut p.density,
-                    "pressure" => &mut p.pressure,
-                    "rho_left" => &mut p.rho_left,
-                    "rho_right" => &mut p.rho_right,
-                    "rho_inside" => &mut p.rho_inside,
-                    "rho_outside" => &mut p.rho_outside,
-                    _ => &mut p.speed,
-                };
-                slot.get_or_insert(value);
+        for key in sph_setups::Problem::keys(&p.kind).unwrap_or_default() {
+            if let Some(value) = key.default_value() {
+                p.keys.entry(key.name).or_insert(value);
             }
-        }
-        if optional.contains(&"velocity") {
-            p.velocity = Some(self.problem.velocity(self.problem.velocity_components()));
-        }
-        if optional.contains(&"jitter") {
-            p.jitter = Some(self.problem.jitter());
-            p.velocity_jitter = Some(self.problem.velocity_jitter());
-            p.seed = Some(self.problem.seed());
         }
         c.scheme.eta = Some(self.eta());
         c.time.integrator = Some(self.integrator());
@@ -1131,64 +887,51 @@ impl Config {
             ));
         }
         finite_positive("problem.resolution", p.resolution)?;
-        let (required, optional) = p.kind.keys();
-        for key in p.given() {
-            if !required.contains(&key) && !optional.contains(&key) {
-                let mut valid: Vec<&str> = required.iter().chain(optional).copied().collect();
-                valid.splice(0..0, ["kind", "dimension", "resolution"]);
+        let Some(keys) = sph_setups::Problem::keys(&p.kind) else {
+            return Err(invalid(
+                "problem.kind",
+                format!("{:?}", p.kind),
+                format!("must be one of {}", sph_setups::Problem::KINDS.join(", ")),
+            ));
+        };
+        for given in p.keys.keys() {
+            if !keys.iter().any(|k| k.name == given) {
+                let mut valid = vec!["kind", "dimension", "resolution", "lattice"];
+                valid.extend(keys.iter().map(|k| k.name));
                 return Err(invalid(
-                    &format!("problem.{key}"),
+                    &format!("problem.{given}"),
                     "(given)",
                     format!(
                         "is not a key of problem.kind = \"{}\"; its keys are {}",
-                        p.kind.name(),
+                        p.kind,
                         valid.join(", ")
                     ),
                 ));
             }
         }
-        for key in required {
-            if !p.given().contains(key) {
+        for key in keys.iter().filter(|k| k.required()) {
+            if !p.keys.contains_key(key.name) {
                 return Err(invalid(
-                    &format!("problem.{key}"),
+                    &format!("problem.{}", key.name),
                     "(missing)",
-                    format!(
-                        "is required by problem.kind = \"{}\", e.g. {{ rho = 1.0, v = 0.0, p = 1.0 }}",
-                        p.kind.name()
-                    ),
+                    format!("is required by problem.kind = \"{}\"", p.kind),
                 ));
             }
         }
-        for (key, value) in [
-            ("problem.width", p.width),
-            ("problem.energy", p.energy),
-            ("problem.density", p.density),
-            ("problem.pressure", p.pressure),
-            ("problem.speed", p.speed),
-            ("problem.rho_left", p.rho_left),
-            ("problem.rho_right", p.rho_right),
-            ("problem.rho_inside", p.rho_inside),
-            ("problem.rho_outside", p.rho_outside),
-        ] {
-            if let Some(v) = value {
-                finite_positive(key, v)?;
-            }
-        }
         if let Some(l) = &p.lattice {
-            let lattice_only = sph_setups::glass::lattice_only(p.kind.name());
-            let (valid, requirement) = match (p.kind, lattice_only) {
-                (ProblemKind::ShockTube, _) => (
+            let (valid, requirement) = match sph_setups::glass::lattice_only(&p.kind) {
+                _ if p.kind == "shock_tube" => (
                     l == GLASS || l.parse::<sph_setups::TubeLattice>().is_ok(),
                     "must be \"close-packed\", \"cubic\" or \"glass\"".to_owned(),
                 ),
-                (_, Some(why)) => (
+                Some(why) => (
                     l == "cubic",
                     format!(
                         "must be \"cubic\" for {}: {why}, so no periodic glass fits",
-                        p.kind.name()
+                        p.kind
                     ),
                 ),
-                _ => (
+                None => (
                     l == "cubic" || l == GLASS,
                     "must be \"cubic\" or \"glass\"".to_owned(),
                 ),
@@ -1197,37 +940,25 @@ impl Config {
                 return Err(invalid("problem.lattice", format!("{l:?}"), requirement));
             }
         }
-        if let Some(v) = &p.velocity {
-            let n = p.velocity_components();
-            if v.len() != n || v.iter().any(|c| !c.is_finite()) {
-                return Err(invalid(
-                    "problem.velocity",
-                    format!("{v:?}"),
-                    if n == 1 {
-                        "must be [vx], one finite number: the contact moves along x".to_owned()
-                    } else {
-                        "must be [vx, vy], two finite numbers".to_owned()
-                    },
-                ));
-            }
-        }
-        for (side, s) in [("left", &p.left), ("right", &p.right)] {
-            let Some(s) = s else { continue };
-            finite_positive(&format!("problem.{side}.rho"), s.rho)?;
-            if !s.v.is_finite() {
-                return Err(invalid(
-                    &format!("problem.{side}.v"),
-                    s.v,
-                    "must be a finite number",
-                ));
-            }
-            if !(s.p.is_finite() && s.p >= 0.0) {
-                return Err(invalid(
-                    &format!("problem.{side}.p"),
-                    s.p,
-                    "must be a finite number >= 0",
-                ));
-            }
+        // The problem reads its own keys: their types and ranges.
+        if let Err(e) = self.problem() {
+            return Err(match e {
+                SetupError::Parameter {
+                    key,
+                    value,
+                    requirement,
+                } => ConfigError::Invalid {
+                    key,
+                    value,
+                    requirement,
+                },
+                SetupError::Invalid {
+                    key,
+                    value,
+                    requirement,
+                } => invalid(key, value, requirement),
+                other => invalid("problem", format!("{:?}", p.kind), other),
+            });
         }
         if !(self.eos.gamma.is_finite() && self.eos.gamma > 1.0) {
             return Err(invalid(
@@ -1434,7 +1165,10 @@ mod tests {
         .unwrap();
         assert_eq!(c.time.t_end, 0.25);
         assert_eq!(c.scheme.kind, "gradh-sph");
-        assert_eq!(c.problem.states().0.p, 1000.0);
+        let Ok(sph_setups::Problem::ShockTube(tube)) = c.problem() else {
+            panic!("sod is a shock tube")
+        };
+        assert_eq!(tube.left.p, 1000.0);
         assert_eq!(c.kernel(), KernelKind::WendlandC4);
         assert_eq!(c.eta(), 1.8);
     }
@@ -1466,15 +1200,13 @@ mod tests {
         // The tube: its two lattices, or a glass of its default one.
         let glass = sod_with(&["problem.lattice=glass"]).unwrap();
         assert!(glass.problem.glass());
+        let lattice = |c: Config| match c.problem() {
+            Ok(sph_setups::Problem::ShockTube(tube)) => tube.lattice,
+            other => panic!("sod is a shock tube: {other:?}"),
+        };
+        assert_eq!(lattice(glass), sph_setups::TubeLattice::ClosePacked);
         assert_eq!(
-            glass.problem.lattice(),
-            sph_setups::TubeLattice::ClosePacked
-        );
-        assert_eq!(
-            sod_with(&["problem.lattice=cubic"])
-                .unwrap()
-                .problem
-                .lattice(),
+            lattice(sod_with(&["problem.lattice=cubic"]).unwrap()),
             sph_setups::TubeLattice::Cubic
         );
         assert!(refused(&["problem.lattice=hexagonal"]).contains("\"close-packed\", \"cubic\""));
@@ -1526,10 +1258,100 @@ mod tests {
         // The resolved configuration writes the kind's defaults out, and only
         // those.
         let mut noh = preset_with("noh", &[]).unwrap();
-        noh.problem.speed = None;
+        noh.problem.keys.remove("speed");
         let resolved = noh.resolved();
-        assert_eq!(resolved.problem.speed, Some(1.0));
-        assert_eq!(resolved.problem.energy, None);
+        assert_eq!(
+            resolved.problem.keys.get("speed"),
+            Some(&toml::Value::Float(1.0))
+        );
+        assert_eq!(resolved.problem.keys.get("energy"), None);
+    }
+
+    #[test]
+    fn a_problem_key_of_the_wrong_type_or_range_and_an_unknown_kind_are_named() {
+        for (set, key, says) in [
+            (
+                "problem.energy=\"big\"",
+                "problem.energy",
+                "finite number > 0",
+            ),
+            ("problem.energy=0", "problem.energy", "finite number > 0"),
+            ("problem.density=nan", "problem.density", "finite number"),
+        ] {
+            let err = preset_with("sedov", &[set]).unwrap_err().to_string();
+            assert!(err.contains(key) && err.contains(says), "{set}: {err}");
+        }
+        let err = refused(&["problem.left.rho=-1"]);
+        assert!(
+            err.contains("problem.left.rho") && err.contains("> 0"),
+            "{err}"
+        );
+        let err = refused(&["problem.left.q=1"]);
+        assert!(
+            err.contains("problem.left.q") && err.contains("rho, v and p"),
+            "{err}"
+        );
+        let err = refused(&["problem.right=2"]);
+        assert!(
+            err.contains("problem.right") && err.contains("table"),
+            "{err}"
+        );
+        let err = preset_with("uniform", &["problem.seed=-3"])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("problem.seed") && err.contains("whole number"),
+            "{err}"
+        );
+        let err = preset_with("hydrostatic_square", &["problem.velocity=[1]"])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("problem.velocity") && err.contains("[vx, vy]"),
+            "{err}"
+        );
+        let err = refused(&["problem.kind=vortex"]);
+        assert!(
+            err.contains("problem.kind") && err.contains("kelvin_helmholtz, uniform"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn a_whole_number_and_its_float_give_the_same_configuration() {
+        let whole = preset_with("sedov", &["problem.energy=2", "problem.density=1"]).unwrap();
+        let float = preset_with("sedov", &["problem.energy=2.0", "problem.density=1.0"]).unwrap();
+        assert_eq!(whole, float);
+        let seeded = preset_with("uniform", &["problem.seed=7"]).unwrap();
+        assert_eq!(seeded.problem.keys["seed"], toml::Value::Integer(7));
+    }
+
+    #[test]
+    fn every_preset_round_trips_through_its_resolved_configuration() {
+        // What `config.toml` in a run's directory holds parses back to the
+        // same run, with the problem's defaults written out.
+        for preset in crate::presets::PRESETS {
+            let config = parse_config(preset.toml).unwrap();
+            let resolved = config.resolved();
+            let text = toml::to_string(&resolved).unwrap();
+            let back = parse_config(&text).unwrap();
+            assert_eq!(back, resolved, "{}", preset.name);
+            assert_eq!(
+                back.problem().unwrap(),
+                config.problem().unwrap(),
+                "{}",
+                preset.name
+            );
+            for key in sph_setups::Problem::keys(&config.problem.kind).unwrap() {
+                assert_eq!(
+                    resolved.problem.keys.contains_key(key.name),
+                    key.default_value().is_some() || config.problem.keys.contains_key(key.name),
+                    "{}: problem.{}",
+                    preset.name,
+                    key.name
+                );
+            }
+        }
     }
 
     #[test]

@@ -12,9 +12,9 @@ mod swift;
 pub use config::{
     CflLengthConfig, CheckpointEvery, ConductionConfig, ConductionSignalConfig, Config,
     ConfigError, EosConfig, Format, GsphConfig, Integrator, InterfaceConfig, InterpolationConfig,
-    NeighbourConfig, OutputConfig, ProblemConfig, ProblemKind, ReconstructionConfig,
-    RiemannSolverConfig, SchemeConfig, SearchConfig, SmoothingLengthMode, StateConfig, TimeConfig,
-    ViscosityConfig, ViscosityKind, ViscositySwitchConfig, apply_override, parse_config,
+    NeighbourConfig, OutputConfig, ProblemConfig, ReconstructionConfig, RiemannSolverConfig,
+    SchemeConfig, SearchConfig, SmoothingLengthMode, TimeConfig, ViscosityConfig, ViscosityKind,
+    ViscositySwitchConfig, apply_override, parse_config,
 };
 pub use output::{
     DiagnosticsRow, DiagnosticsWriter, flatten_parameters, parameter_record, write_atomically,

@@ -12,7 +12,7 @@ pub use map::{Grid, density_grid, plot_map};
 
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
-use sph_io::{Config, ProblemKind, parse_config};
+use sph_io::{Config, parse_config};
 use sph_setups::{Problem, Solution};
 use std::path::{Path, PathBuf};
 
@@ -171,51 +171,7 @@ fn rename_into_place(temporary: &Path, out: &Path) -> Result<(), PlotError> {
 
 /// The problem in a title: its kind and parameters.
 fn problem_title(config: &Config) -> String {
-    let problem = &config.problem;
-    match problem.kind {
-        ProblemKind::ShockTube => {
-            let (l, r) = problem.states();
-            format!(
-                "shock tube (rho, v, P) = ({}, {}, {}) | ({}, {}, {})",
-                l.rho, l.v, l.p, r.rho, r.v, r.p
-            )
-        }
-        ProblemKind::Sedov => format!(
-            "Sedov-Taylor blast, E = {}, rho = {}",
-            problem.energy(),
-            problem.density()
-        ),
-        ProblemKind::Gresho => "Gresho-Chan vortex".to_owned(),
-        ProblemKind::Noh => format!(
-            "Noh implosion, inflow speed {}, rho = {}",
-            problem.speed(),
-            problem.density()
-        ),
-        ProblemKind::Contact => format!(
-            "contact, rho {} | {}, P = {}, v = {:?}",
-            problem.rho_left(),
-            problem.rho_right(),
-            problem.pressure(),
-            problem.velocity(1)
-        ),
-        ProblemKind::HydrostaticSquare => format!(
-            "hydrostatic square, rho {} in {}, P = {}, v = {:?}",
-            problem.rho_inside(),
-            problem.rho_outside(),
-            problem.pressure(),
-            problem.velocity(2)
-        ),
-        ProblemKind::KelvinHelmholtz => {
-            "Kelvin-Helmholtz instability (McNally, Lyra & Passy 2012)".to_owned()
-        }
-        ProblemKind::Uniform => format!(
-            "uniform gas, rho = {}, P = {}, jitter {}, velocity jitter {} c_s",
-            problem.density(),
-            problem.pressure(),
-            problem.jitter(),
-            problem.velocity_jitter()
-        ),
-    }
+    sph_sim::problem(config).title()
 }
 
 /// A snapshot read back as a table: the CSV snapshot's column names

@@ -221,7 +221,7 @@ fn plot(
     // A Kelvin-Helmholtz run's M(t) against the reference, beside it.
     if runs
         .iter()
-        .all(|r| r.config.problem.kind == sph_io::ProblemKind::KelvinHelmholtz)
+        .all(|r| r.config.problem.kind == "kelvin_helmholtz")
     {
         let stem = out
             .file_stem()
@@ -316,7 +316,7 @@ fn run(
     println!(
         "sph-run: {name}: {}D {}, scheme {}, kernel {}, resolution {}, t_end {}",
         config.problem.dimension,
-        config.problem.kind.name().replace('_', " "),
+        config.problem.kind.replace('_', " "),
         config.scheme.kind,
         config.scheme.kernel,
         config.problem.resolution,

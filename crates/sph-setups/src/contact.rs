@@ -8,7 +8,8 @@
 
 use crate::glass::{Arrange, Region};
 use crate::lattice::{periodic_slab, points_along};
-use crate::{ExactState, InitialConditions, Measure, Setup, SetupError};
+use crate::parameters::{Key, KeyDefault, Parameters};
+use crate::{Definition, ExactState, InitialConditions, Measure, Profile, Setup, SetupError};
 use sph_core::{Domain, EquationOfState, Particles, Vector};
 
 /// The fewest lattice spacings of the coarser side across the box (2D,
@@ -146,13 +147,7 @@ struct Layout {
 
 impl Contact {
     fn check(&self, dimension: usize) -> Result<(), SetupError> {
-        if !(1..=3).contains(&dimension) {
-            return Err(SetupError::Dimension {
-                problem: "contact",
-                dimension,
-                valid: "1, 2 and 3",
-            });
-        }
+        crate::defined_in::<Self>(dimension)?;
         for (key, value) in [
             ("problem.rho_left", self.rho_left),
             ("problem.rho_right", self.rho_right),
@@ -276,9 +271,53 @@ impl Contact {
         })
     }
 
+    /// [`domain`](Definition::domain)'s box for `width`.
+    fn periodic_box<const D: usize>(width: f64) -> Domain<D> {
+        periodic_slab(-0.5, 0.5, width).expect("a box of positive size")
+    }
+}
+
+impl Definition for Contact {
+    const KIND: &'static str = "contact";
+    const PROFILE: Profile = Profile::Tube;
+    type Solution = ContactSolution;
+    const KEYS: &'static [Key] = &[
+        Key::new("rho_left", KeyDefault::Number(1.0)),
+        Key::new("rho_right", KeyDefault::Number(4.0)),
+        Key::new("pressure", KeyDefault::Number(2.5)),
+        Key::new("velocity", KeyDefault::Numbers(&[0.0])),
+    ];
+
+    fn from_parameters(p: &Parameters) -> Result<Self, SetupError> {
+        let velocity = p.numbers(
+            "velocity",
+            1,
+            "must be [vx], one finite number: the contact moves along x",
+        )?;
+        Ok(Self {
+            rho_left: p.positive("rho_left")?,
+            rho_right: p.positive("rho_right")?,
+            pressure: p.positive("pressure")?,
+            velocity: velocity[0],
+            gamma: p.gamma,
+            resolution: p.resolution,
+            t_end: p.t_end,
+        })
+    }
+
+    fn title(&self) -> String {
+        format!(
+            "contact, rho {} | {}, P = {}, v = {:?}",
+            self.rho_left,
+            self.rho_right,
+            self.pressure,
+            [self.velocity]
+        )
+    }
+
     /// The exact solution in `dimension` dimensions (the right state's
     /// density is the lattice's), or why the problem is invalid.
-    pub fn solution(&self, dimension: usize) -> Result<ContactSolution, SetupError> {
+    fn solution(&self, dimension: usize) -> Result<ContactSolution, SetupError> {
         let lattices = self.lattices(dimension)?;
         Ok(ContactSolution {
             rho_left: self.rho_left,
@@ -288,21 +327,30 @@ impl Contact {
         })
     }
 
-    /// How many particles [`build`](Self::build) would make, without making
+    /// How many particles [`Setup::build`] would make, without making
     /// them; `eta` and `zeta` as there.
-    pub fn particle_count<const D: usize>(&self, eta: f64, zeta: f64) -> Result<usize, SetupError> {
+    fn particle_count<const D: usize>(&self, eta: f64, zeta: f64) -> Result<usize, SetupError> {
         Ok(self.layout(D, eta * zeta)?.total)
     }
 
     /// The periodic box: `[-1/2, 1/2]` along x, `[-w/2, w/2]` across.
-    pub fn domain<const D: usize>(&self, eta: f64, zeta: f64) -> Result<Domain<D>, SetupError> {
+    fn domain<const D: usize>(&self, eta: f64, zeta: f64) -> Result<Domain<D>, SetupError> {
         let layout = self.layout(D, eta * zeta)?;
         Ok(Self::periodic_box(layout.width))
     }
 
-    /// [`domain`](Self::domain)'s box for `width`.
-    fn periodic_box<const D: usize>(width: f64) -> Domain<D> {
-        periodic_slab(-0.5, 0.5, width).expect("a box of positive size")
+    fn exact_at(&self, solution: &ContactSolution, x: f64, t: f64) -> ExactState {
+        solution.exact_at(x, t)
+    }
+
+    /// [`ContactSolution::measure`].
+    fn measure<const D: usize>(
+        &self,
+        solution: &ContactSolution,
+        particles: &Particles<D>,
+        t: f64,
+    ) -> Result<Vec<Measure>, SetupError> {
+        Ok(solution.measure(particles, t))
     }
 }
 

@@ -5,7 +5,8 @@
 
 use crate::glass::Arrange;
 use crate::lattice::UnitBox;
-use crate::{ExactState, InitialConditions, Measure, Setup, SetupError};
+use crate::parameters::{Key, Parameters};
+use crate::{Definition, ExactState, InitialConditions, Measure, Profile, Setup, SetupError};
 use sph_core::{Domain, EquationOfState, Particles, Vector};
 
 /// The Gresho-Chan vortex in the periodic box `[-1/2, 1/2]^2`: density 1 and
@@ -55,36 +56,9 @@ impl Gresho {
         }
     }
 
-    /// The exact state at radius `r` (at any time: the flow is steady); `v`
-    /// is the azimuthal velocity.
-    pub fn exact_at(r: f64) -> ExactState {
-        ExactState {
-            rho: 1.0,
-            v: Self::azimuthal_velocity(r),
-            p: Self::pressure(r),
-        }
-    }
-
     fn check<const D: usize>(&self) -> Result<UnitBox, SetupError> {
-        if D != 2 {
-            return Err(SetupError::Dimension {
-                problem: "gresho",
-                dimension: D,
-                valid: "2",
-            });
-        }
+        crate::defined_in::<Self>(D)?;
         UnitBox::new::<D>(self.resolution)
-    }
-
-    /// How many particles [`build`](Self::build) would make.
-    pub fn particle_count<const D: usize>(&self) -> Result<usize, SetupError> {
-        Ok(self.check::<D>()?.count)
-    }
-
-    /// The periodic box.
-    pub fn domain<const D: usize>(&self) -> Result<Domain<D>, SetupError> {
-        self.check::<D>()?;
-        Ok(UnitBox::domain())
     }
 
     /// The particle's radius and azimuthal velocity.
@@ -97,11 +71,65 @@ impl Gresho {
         };
         (r, v_phi)
     }
+}
+
+impl Definition for Gresho {
+    const KIND: &'static str = "gresho";
+    const DIMENSIONS: &'static [usize] = &[2];
+    const PROFILE: Profile = Profile::Azimuthal;
+    /// The initial state: the flow is steady.
+    type Solution = ();
+    const KEYS: &'static [Key] = &[];
+
+    fn from_parameters(p: &Parameters) -> Result<Self, SetupError> {
+        Ok(Self {
+            resolution: p.resolution,
+        })
+    }
+
+    fn title(&self) -> String {
+        "Gresho-Chan vortex".to_owned()
+    }
+
+    fn solution(&self, _dimension: usize) -> Result<(), SetupError> {
+        Ok(())
+    }
+
+    /// Out to [`GRESHO_REGION`].
+    fn profile_range(&self, _: &(), _t: f64) -> (f64, f64) {
+        (0.0, GRESHO_REGION)
+    }
+
+    /// The exact state at radius `r` (at any time: the flow is steady); `v`
+    /// is the azimuthal velocity.
+    fn exact_at(&self, _: &(), r: f64, _t: f64) -> ExactState {
+        ExactState {
+            rho: 1.0,
+            v: Self::azimuthal_velocity(r),
+            p: Self::pressure(r),
+        }
+    }
+
+    /// How many particles [`Setup::build`] would make.
+    fn particle_count<const D: usize>(&self, _eta: f64, _zeta: f64) -> Result<usize, SetupError> {
+        Ok(self.check::<D>()?.count)
+    }
+
+    /// The periodic box.
+    fn domain<const D: usize>(&self, _eta: f64, _zeta: f64) -> Result<Domain<D>, SetupError> {
+        self.check::<D>()?;
+        Ok(UnitBox::domain())
+    }
 
     /// The errors of `particles`: L1 of the azimuthal velocity and of the
     /// pressure over the particles with `r < 0.5` (mean of `|q_i -
     /// q_exact(r_i)|`).
-    pub fn measure<const D: usize>(&self, particles: &Particles<D>) -> Vec<Measure> {
+    fn measure<const D: usize>(
+        &self,
+        _: &(),
+        particles: &Particles<D>,
+        _t: f64,
+    ) -> Result<Vec<Measure>, SetupError> {
         let mut sums = [0.0; 2];
         let mut count = 0usize;
         for i in 0..particles.len() {
@@ -114,7 +142,7 @@ impl Gresho {
             count += 1;
         }
         let mean = |s: f64| s / count.max(1) as f64;
-        vec![
+        Ok(vec![
             Measure {
                 name: "vphi",
                 label: "L1(v_phi)",
@@ -125,7 +153,7 @@ impl Gresho {
                 label: "L1(P)",
                 value: mean(sums[1]),
             },
-        ]
+        ])
     }
 }
 
@@ -206,7 +234,7 @@ mod tests {
         let mut p = ic.particles;
         p.density.fill(1.0);
         p.apply_eos(&eos);
-        let m = Gresho { resolution: 40.0 }.measure(&p);
+        let m = Gresho { resolution: 40.0 }.measure(&(), &p, 0.0).unwrap();
         assert!(m.iter().all(|m| m.value < 1e-12), "{m:?}");
         let err = Gresho { resolution: 40.0 }
             .build::<3>(&eos, 1.0, 2.0)

@@ -7,7 +7,8 @@
 
 use crate::glass::{Arrange, only_lattice};
 use crate::lattice::{UnitBox, lattice, points_along};
-use crate::{ExactState, InitialConditions, Measure, Setup, SetupError};
+use crate::parameters::{Key, KeyDefault, Parameters};
+use crate::{Definition, ExactState, InitialConditions, Measure, Profile, Setup, SetupError};
 use sph_core::{Domain, EquationOfState, Particles, Vector};
 
 /// Half the side of the dense square.
@@ -96,13 +97,7 @@ struct Layout {
 
 impl HydrostaticSquare {
     fn layout<const D: usize>(&self) -> Result<Layout, SetupError> {
-        if D != 2 {
-            return Err(SetupError::Dimension {
-                problem: "hydrostatic_square",
-                dimension: D,
-                valid: "2",
-            });
-        }
+        crate::defined_in::<Self>(D)?;
         for (key, value) in [
             ("problem.rho_inside", self.rho_inside),
             ("problem.rho_outside", self.rho_outside),
@@ -142,10 +137,44 @@ impl HydrostaticSquare {
             outer,
         })
     }
+}
+
+impl Definition for HydrostaticSquare {
+    const KIND: &'static str = "hydrostatic_square";
+    const DIMENSIONS: &'static [usize] = &[2];
+    const PROFILE: Profile = Profile::Tube;
+    type Solution = HydrostaticSquareSolution;
+    const KEYS: &'static [Key] = &[
+        Key::new("rho_inside", KeyDefault::Number(4.0)),
+        Key::new("rho_outside", KeyDefault::Number(1.0)),
+        Key::new("pressure", KeyDefault::Number(2.5)),
+        Key::new("velocity", KeyDefault::Numbers(&[0.0, 0.0])),
+    ];
+
+    fn from_parameters(p: &Parameters) -> Result<Self, SetupError> {
+        let v = p.numbers("velocity", 2, "must be [vx, vy], two finite numbers")?;
+        Ok(Self {
+            rho_inside: p.positive("rho_inside")?,
+            rho_outside: p.positive("rho_outside")?,
+            pressure: p.positive("pressure")?,
+            velocity: [v[0], v[1]],
+            gamma: p.gamma,
+            resolution: p.resolution,
+            t_end: p.t_end,
+        })
+    }
+
+    fn title(&self) -> String {
+        format!(
+            "hydrostatic square, rho {} in {}, P = {}, v = {:?}",
+            self.rho_inside, self.rho_outside, self.pressure, self.velocity
+        )
+    }
 
     /// The exact solution (2D only), or why the problem is invalid.
-    pub fn solution<const D: usize>(&self) -> Result<HydrostaticSquareSolution, SetupError> {
-        let layout = self.layout::<D>()?;
+    fn solution(&self, dimension: usize) -> Result<HydrostaticSquareSolution, SetupError> {
+        crate::defined_in::<Self>(dimension)?;
+        let layout = self.layout::<2>()?;
         let side = 2 * layout.n_inner;
         Ok(HydrostaticSquareSolution {
             // Whole numbers below 2^53, so exact where the ratio is.
@@ -158,16 +187,30 @@ impl HydrostaticSquare {
         })
     }
 
-    /// How many particles [`build`](Self::build) would make.
-    pub fn particle_count<const D: usize>(&self) -> Result<usize, SetupError> {
+    /// How many particles [`Setup::build`] would make.
+    fn particle_count<const D: usize>(&self, _eta: f64, _zeta: f64) -> Result<usize, SetupError> {
         let layout = self.layout::<D>()?;
         Ok(layout.inner + layout.outer)
     }
 
     /// The periodic unit box.
-    pub fn domain<const D: usize>(&self) -> Result<Domain<D>, SetupError> {
+    fn domain<const D: usize>(&self, _eta: f64, _zeta: f64) -> Result<Domain<D>, SetupError> {
         self.layout::<D>()?;
         Ok(UnitBox::domain())
+    }
+
+    fn exact_at(&self, solution: &HydrostaticSquareSolution, x: f64, t: f64) -> ExactState {
+        solution.exact_at(x, t)
+    }
+
+    /// [`HydrostaticSquareSolution::measure`].
+    fn measure<const D: usize>(
+        &self,
+        solution: &HydrostaticSquareSolution,
+        particles: &Particles<D>,
+        t: f64,
+    ) -> Result<Vec<Measure>, SetupError> {
+        solution.measure(particles, t)
     }
 }
 
@@ -216,13 +259,7 @@ impl HydrostaticSquareSolution {
         particles: &Particles<D>,
         t: f64,
     ) -> Result<Vec<Measure>, SetupError> {
-        if D != 2 {
-            return Err(SetupError::Dimension {
-                problem: "hydrostatic_square",
-                dimension: D,
-                valid: "2",
-            });
-        }
+        crate::defined_in::<HydrostaticSquare>(D)?;
         let mut escaped = 0usize;
         let mut rho_sum = 0.0;
         for i in 0..particles.len() {
@@ -267,7 +304,7 @@ impl Setup for HydrostaticSquare {
     ) -> Result<InitialConditions<D>, SetupError> {
         only_lattice(place, "hydrostatic_square")?;
         let layout = self.layout::<D>()?;
-        let solution = self.solution::<D>()?;
+        let solution = self.solution(D)?;
         let dx = 1.0 / layout.n as f64;
         let dx_inner = 2.0 * SQUARE_HALF_WIDTH / layout.n_inner as f64;
         let mass = self.rho_outside * dx * dx;
@@ -334,7 +371,7 @@ mod tests {
                 ..square()
             };
             assert!(matches!(
-                s.particle_count::<2>(),
+                s.particle_count::<2>(1.2, 2.0),
                 Err(SetupError::TooManyParticles(_))
             ));
         }
@@ -347,9 +384,9 @@ mod tests {
         let p = &ic.particles;
         p.validate().unwrap();
         assert_eq!(p.len(), 4096 + 3072);
-        assert_eq!(s.particle_count::<2>().unwrap(), 7168);
+        assert_eq!(s.particle_count::<2>(1.2, 2.0).unwrap(), 7168);
         assert!(p.mass.iter().all(|&m| m == 1.0 / 4096.0));
-        let solution = s.solution::<2>().unwrap();
+        let solution = s.solution(2).unwrap();
         assert_eq!(solution.rho_inside, 4.0);
         assert_eq!(solution.inner, 4096);
         // The inner particles come first: ids 0..4096, inside the square,
@@ -379,7 +416,7 @@ mod tests {
             velocity: [0.3, -0.2],
             ..square()
         };
-        let solution = s.solution::<2>().unwrap();
+        let solution = s.solution(2).unwrap();
         let ic = s.build::<2>(&eos(), 1.2, 2.0).unwrap();
         let mut p = ic.particles.clone();
         exact_density(&mut p, &solution, 0.0);
@@ -412,7 +449,7 @@ mod tests {
             velocity: [1.0 / 16.0, 0.0],
             ..square()
         };
-        let solution = s.solution::<2>().unwrap();
+        let solution = s.solution(2).unwrap();
         let mut p = s.build::<2>(&eos(), 1.2, 2.0).unwrap().particles;
         exact_density(&mut p, &solution, 0.0);
         let m = solution.measure(&p, 1.0).unwrap();
@@ -433,7 +470,7 @@ mod tests {
             resolution: 50.0,
             ..square()
         };
-        let solution = s.solution::<2>().unwrap();
+        let solution = s.solution(2).unwrap();
         assert_eq!(solution.inner, 37 * 37);
         assert!((solution.rho_inside - (74.0f64 / 52.0).powi(2)).abs() < 1e-14);
         let ic = s.build::<2>(&eos(), 1.2, 2.0).unwrap();
@@ -478,11 +515,11 @@ mod tests {
         let err = square().build::<3>(&eos, 1.2, 2.0).unwrap_err();
         assert!(err.to_string().contains("problem.dimension"), "{err}");
         assert!(matches!(
-            square().particle_count::<1>(),
+            square().particle_count::<1>(1.2, 2.0),
             Err(SetupError::Dimension { dimension: 1, .. })
         ));
         let p = Particles::<3>::new();
-        let solution = square().solution::<2>().unwrap();
+        let solution = square().solution(2).unwrap();
         assert!(solution.measure(&p, 0.0).is_err());
         for (s, key) in [
             (

@@ -6,7 +6,8 @@
 
 use crate::glass::{Arrange, Region};
 use crate::lattice::UnitBox;
-use crate::{ExactState, InitialConditions, Measure, Setup, SetupError};
+use crate::parameters::{Key, Parameters};
+use crate::{Definition, ExactState, InitialConditions, Measure, Profile, Setup, SetupError};
 use core::f64::consts::PI;
 use sph_core::{Domain, EquationOfState, Particles, Vector};
 
@@ -195,13 +196,7 @@ pub struct Growth {
 
 impl KelvinHelmholtz {
     fn rows<const D: usize>(&self) -> Result<Rows, SetupError> {
-        if D != 2 {
-            return Err(SetupError::Dimension {
-                problem: "kelvin_helmholtz",
-                dimension: D,
-                valid: "2",
-            });
-        }
+        crate::defined_in::<Self>(D)?;
         crate::positive("problem.resolution", self.resolution)?;
         if (self.gamma - KH_GAMMA).abs() > 1e-12 {
             return Err(SetupError::Invalid {
@@ -261,29 +256,6 @@ impl KelvinHelmholtz {
         })
     }
 
-    /// The initial profile at `y` in `[-1/2, 1/2)` (the unperturbed layers,
-    /// which the flow leaves as they roll up; `v` is `v_x`).
-    pub fn exact_at(&self, y: f64) -> ExactState {
-        let y = paper_coordinate(y);
-        ExactState {
-            rho: density(y),
-            v: x_velocity(y),
-            p: KH_PRESSURE,
-        }
-    }
-
-    /// How many particles [`build`](Self::build) would make.
-    pub fn particle_count<const D: usize>(&self) -> Result<usize, SetupError> {
-        let rows = self.rows::<D>()?;
-        Ok(2 * rows.counts.iter().sum::<usize>())
-    }
-
-    /// The periodic unit box.
-    pub fn domain<const D: usize>(&self) -> Result<Domain<D>, SetupError> {
-        self.rows::<D>()?;
-        Ok(UnitBox::domain())
-    }
-
     /// The growth of `particles` at time `t`: the mode amplitude of the
     /// paper's eqs. 6-9 in particle form, with the volumes `m_i / rho_i`,
     ///
@@ -322,14 +294,66 @@ impl KelvinHelmholtz {
     pub fn reference_mode() -> Vec<(f64, f64)> {
         table(MODE_REFERENCE)
     }
+}
+
+impl Definition for KelvinHelmholtz {
+    const KIND: &'static str = "kelvin_helmholtz";
+    const DIMENSIONS: &'static [usize] = &[2];
+    const PROFILE: Profile = Profile::Layers;
+    /// No exact solution in closed form: the profiles are drawn against the
+    /// initial one, and the growth is measured against the reference's
+    /// tables.
+    const EXACT_LABEL: &'static str = "initial profile";
+    type Solution = ();
+    const KEYS: &'static [Key] = &[];
+
+    fn from_parameters(p: &Parameters) -> Result<Self, SetupError> {
+        Ok(Self {
+            resolution: p.resolution,
+            gamma: p.gamma,
+            t_end: p.t_end,
+        })
+    }
+
+    fn title(&self) -> String {
+        "Kelvin-Helmholtz instability (McNally, Lyra & Passy 2012)".to_owned()
+    }
+
+    fn solution(&self, _dimension: usize) -> Result<(), SetupError> {
+        Ok(())
+    }
+
+    /// The initial profile at `y` in `[-1/2, 1/2)` (the unperturbed layers,
+    /// which the flow leaves as they roll up; `v` is `v_x`).
+    fn exact_at(&self, _: &(), y: f64, _t: f64) -> ExactState {
+        let y = paper_coordinate(y);
+        ExactState {
+            rho: density(y),
+            v: x_velocity(y),
+            p: KH_PRESSURE,
+        }
+    }
+
+    /// How many particles [`Setup::build`] would make.
+    fn particle_count<const D: usize>(&self, _eta: f64, _zeta: f64) -> Result<usize, SetupError> {
+        let rows = self.rows::<D>()?;
+        Ok(2 * rows.counts.iter().sum::<usize>())
+    }
+
+    /// The periodic unit box.
+    fn domain<const D: usize>(&self, _eta: f64, _zeta: f64) -> Result<Domain<D>, SetupError> {
+        self.rows::<D>()?;
+        Ok(UnitBox::domain())
+    }
 
     /// The errors of `particles` at time `t` (at most 1.5) against the
     /// reference solution: the mode amplitude's `|ln(M / M_ref)|` (which,
     /// unlike the relative error `|M / M_ref - 1|` beside it, has no ceiling
     /// when the mode fails to grow, so that a threshold on it can fail) and
     /// the largest `rho v_y^2 / 2`'s `|ln(E_y / E_y,ref)|`.
-    pub fn measure<const D: usize>(
+    fn measure<const D: usize>(
         &self,
+        _: &(),
         particles: &Particles<D>,
         t: f64,
     ) -> Result<Vec<Measure>, SetupError> {
@@ -359,6 +383,22 @@ impl KelvinHelmholtz {
                 label: "|ln(E_y / E_y,ref)|",
                 value: (g.energy / e).ln().abs(),
             },
+        ])
+    }
+
+    /// The mode amplitude and the largest `rho v_y^2 / 2`, with the
+    /// reference's (NaN where the reference has ended).
+    fn history<const D: usize>(
+        &self,
+        particles: &Particles<D>,
+        t: f64,
+    ) -> Option<Vec<(&'static str, f64)>> {
+        let g = Self::growth(particles, t);
+        Some(vec![
+            ("mode", g.mode),
+            ("mode_reference", g.mode_reference.unwrap_or(f64::NAN)),
+            ("energy", g.energy),
+            ("energy_reference", g.energy_reference.unwrap_or(f64::NAN)),
         ])
     }
 }
@@ -482,7 +522,7 @@ mod tests {
         let kh = problem(64.0);
         let ic = kh.build::<2>(&eos, 1.2, 2.0).unwrap();
         let p = &ic.particles;
-        assert_eq!(p.len(), kh.particle_count::<2>().unwrap());
+        assert_eq!(p.len(), kh.particle_count::<2>(1.2, 2.0).unwrap());
         // The mass is the box's: mu(1) = 3/2.
         let total: f64 = p.mass.iter().sum();
         assert!((total - 1.5).abs() < 1e-12, "{total}");
@@ -534,7 +574,7 @@ mod tests {
             "{}",
             g.energy
         );
-        let measures = problem(64.0).measure(&p, 0.0).unwrap();
+        let measures = problem(64.0).measure(&(), &p, 0.0).unwrap();
         assert!(
             measures[0].value < 1e-13 && measures[1].value < 1e-13,
             "{measures:?}"
@@ -577,17 +617,17 @@ mod tests {
             ..problem(64.0)
         };
         assert!(
-            late.particle_count::<2>()
+            late.particle_count::<2>(1.2, 2.0)
                 .unwrap_err()
                 .to_string()
                 .contains("time.t_end")
         );
-        let coarse = problem(4.0).particle_count::<2>().unwrap_err();
+        let coarse = problem(4.0).particle_count::<2>(1.2, 2.0).unwrap_err();
         assert!(
             coarse.to_string().contains("problem.resolution"),
             "{coarse}"
         );
-        let three = problem(64.0).particle_count::<3>().unwrap_err();
+        let three = problem(64.0).particle_count::<3>(1.2, 2.0).unwrap_err();
         assert!(three.to_string().contains("problem.dimension"), "{three}");
     }
 }

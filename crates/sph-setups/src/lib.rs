@@ -32,6 +32,7 @@ mod hydrostatic_square;
 mod kelvin_helmholtz;
 mod lattice;
 mod noh;
+pub mod parameters;
 mod radial;
 mod sedov;
 mod sedov_taylor;
@@ -49,8 +50,9 @@ pub use shock_tube::{L1_REGION, L1Errors, ShockFront, ShockTube, TubeLattice};
 pub use uniform::{PAIRED_SEPARATION, Uniform};
 
 use glass::{Arrange, LatticeStart};
+use parameters::{Key, Parameters};
 use sph_core::{Domain, EquationOfState, Particles};
-use sph_physics::riemann::{RiemannError, RiemannSolution};
+use sph_physics::riemann::RiemannError;
 
 /// Particles and the domain they live in, ready for the first density pass.
 #[derive(Clone, Debug)]
@@ -86,7 +88,17 @@ pub enum SetupError {
         /// The dimension asked for.
         dimension: usize,
         /// The dimensions it has.
-        valid: &'static str,
+        valid: String,
+    },
+    /// A key of `[problem]` has a value of the wrong type or range.
+    #[error("{key} = {value} is invalid: {requirement}")]
+    Parameter {
+        /// The full key, e.g. `problem.left.rho`.
+        key: String,
+        /// The value given, as written.
+        value: String,
+        /// What would be valid.
+        requirement: String,
     },
     /// The glass relaxation failed (its density pass did not converge).
     #[error("problem.lattice = \"glass\": the relaxation failed in {0}")]
@@ -232,218 +244,291 @@ impl Profile {
     }
 }
 
-/// Any of the built-in problems.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Problem {
-    /// A shock tube.
-    ShockTube(ShockTube),
-    /// The Sedov-Taylor blast.
-    Sedov(Sedov),
-    /// The Gresho-Chan vortex.
-    Gresho(Gresho),
-    /// Noh's implosion.
-    Noh(Noh),
-    /// A contact discontinuity in pressure equilibrium.
-    Contact(Contact),
-    /// Saitoh & Makino's hydrostatic square.
-    HydrostaticSquare(HydrostaticSquare),
-    /// McNally et al.'s Kelvin-Helmholtz instability.
-    KelvinHelmholtz(KelvinHelmholtz),
-    /// A uniform gas, perturbed.
-    Uniform(Uniform),
-}
-
-/// A problem's exact solution, prepared once for a dimension.
-#[derive(Clone, Debug)]
-pub enum Solution {
-    /// The shock tube's Riemann solution.
-    Riemann(RiemannSolution),
-    /// The Sedov-Taylor solution.
-    Sedov(SedovTaylor),
-    /// The steady vortex.
-    Gresho,
-    /// Noh's solution (closed form) in this many dimensions.
-    Noh(usize),
-    /// The contact's moved initial state (its realised densities).
-    Contact(ContactSolution),
-    /// The moved square (its realised density).
-    HydrostaticSquare(HydrostaticSquareSolution),
-    /// The reference growth of the Kelvin-Helmholtz instability (its
-    /// tables are part of the problem).
-    KelvinHelmholtz,
-    /// The uniform state.
-    Uniform,
-}
-
-impl Problem {
-    /// The problem's name, as in `problem.kind`.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            Problem::ShockTube(_) => "shock_tube",
-            Problem::Sedov(_) => "sedov",
-            Problem::Gresho(_) => "gresho",
-            Problem::Noh(_) => "noh",
-            Problem::Contact(_) => "contact",
-            Problem::HydrostaticSquare(_) => "hydrostatic_square",
-            Problem::KelvinHelmholtz(_) => "kelvin_helmholtz",
-            Problem::Uniform(_) => "uniform",
-        }
-    }
-
+/// What a problem is, in one file: its name in `problem.kind`, the
+/// dimensions it exists in, its set-up ([`Setup`]), its exact solution and
+/// the errors of a run against it ([`Measure`]s). A problem is added by
+/// implementing this trait and naming its type once in the registry
+/// ([`Problem`]); everything that takes "any problem" dispatches through it.
+pub trait Definition: Setup {
+    /// The name in `problem.kind`.
+    const KIND: &'static str;
+    /// The dimensions the problem is defined in.
+    const DIMENSIONS: &'static [usize] = &[1, 2, 3];
     /// How its profiles are drawn.
-    pub fn profile(&self) -> Profile {
-        match self {
-            Problem::ShockTube(_)
-            | Problem::Contact(_)
-            | Problem::HydrostaticSquare(_)
-            | Problem::Uniform(_) => Profile::Tube,
-            Problem::KelvinHelmholtz(_) => Profile::Layers,
-            Problem::Sedov(_) | Problem::Noh(_) => Profile::Radial,
-            Problem::Gresho(_) => Profile::Azimuthal,
-        }
-    }
+    const PROFILE: Profile;
+    /// What [`exact_at`](Self::exact_at) is, for a plot's legend.
+    const EXACT_LABEL: &'static str = "exact";
+    /// Its own keys of `[problem]`, besides `kind`, `dimension`,
+    /// `resolution` and `lattice`, with their defaults.
+    const KEYS: &'static [Key];
+    /// The exact solution, prepared once for a dimension.
+    type Solution: Clone + std::fmt::Debug;
 
-    /// The exact solution in `dimension` dimensions, or why there is none
-    /// (the problem's states or dimension are invalid).
-    pub fn solution(&self, dimension: usize) -> Result<Solution, SetupError> {
-        Ok(match self {
-            Problem::ShockTube(t) => Solution::Riemann(t.exact()?),
-            Problem::Sedov(s) => Solution::Sedov(s.solution(dimension)?),
-            // The problems defined in 2D only.
-            Problem::Gresho(_) | Problem::HydrostaticSquare(_) | Problem::KelvinHelmholtz(_)
-                if dimension != 2 =>
-            {
-                return Err(SetupError::Dimension {
-                    problem: self.kind(),
-                    dimension,
-                    valid: "2",
-                });
-            }
-            Problem::Gresho(_) => Solution::Gresho,
-            Problem::Noh(_) => Solution::Noh(dimension),
-            Problem::Contact(c) => Solution::Contact(c.solution(dimension)?),
-            Problem::HydrostaticSquare(s) => Solution::HydrostaticSquare(s.solution::<2>()?),
-            Problem::KelvinHelmholtz(_) => Solution::KelvinHelmholtz,
-            Problem::Uniform(_) => Solution::Uniform,
-        })
-    }
+    /// The problem from the run's settings and its keys as given (each
+    /// read through `parameters`, which checks its type and, where the
+    /// problem asks, its range).
+    fn from_parameters(parameters: &Parameters) -> Result<Self, SetupError>
+    where
+        Self: Sized;
+
+    /// The problem in a plot's title: its name and parameters.
+    fn title(&self) -> String;
+
+    /// The exact solution in `dimension` dimensions (one of
+    /// [`DIMENSIONS`](Self::DIMENSIONS)), or why there is none.
+    fn solution(&self, dimension: usize) -> Result<Self::Solution, SetupError>;
 
     /// The range of the profile coordinate the exact solution is compared
-    /// on at time `t`: `|x| <= 1/2` for shock tubes, the contact and the
-    /// hydrostatic square (the whole box along x), the measured radius
-    /// otherwise.
-    pub fn profile_range(&self, solution: &Solution, t: f64) -> (f64, f64) {
-        match (self, solution) {
-            (Problem::Sedov(s), Solution::Sedov(exact)) => (
-                0.0,
-                1.25 * exact.shock_radius(s.energy, s.density, t).max(1e-3),
-            ),
-            (Problem::Noh(n), _) => (0.0, n.region(t).max(0.05)),
-            (Problem::Gresho(_), _) => (0.0, GRESHO_REGION),
-            (Problem::ShockTube(_) | Problem::Contact(_) | Problem::HydrostaticSquare(_), _) => {
-                (-0.5, 0.5)
-            }
-            _ => (-0.5, 0.5),
-        }
-    }
-
-    /// What [`exact_at`](Self::exact_at) is, for a plot's legend: the exact
-    /// solution, or (Kelvin-Helmholtz, which has none in closed form) the
-    /// initial profile.
-    pub fn exact_label(&self) -> &'static str {
-        match self {
-            Problem::KelvinHelmholtz(_) => "initial profile",
-            _ => "exact",
-        }
+    /// on at time `t`; the whole box along x, `|x| <= 1/2`, unless the
+    /// problem says otherwise.
+    fn profile_range(&self, solution: &Self::Solution, t: f64) -> (f64, f64) {
+        let _ = (solution, t);
+        (-0.5, 0.5)
     }
 
     /// The exact state at profile coordinate `s` and time `t > 0`.
-    pub fn exact_at(&self, solution: &Solution, s: f64, t: f64) -> ExactState {
-        match (self, solution) {
-            (Problem::ShockTube(_), Solution::Riemann(r)) => ShockTube::exact_state(r, s, t),
-            (Problem::Sedov(sedov), Solution::Sedov(exact)) => sedov.exact_at(exact, s, t),
-            (Problem::Gresho(_), _) => Gresho::exact_at(s),
-            (Problem::Noh(noh), Solution::Noh(dimension)) => noh.exact_at(s, t, *dimension),
-            (Problem::Contact(_), Solution::Contact(c)) => c.exact_at(s, t),
-            (Problem::HydrostaticSquare(_), Solution::HydrostaticSquare(h)) => h.exact_at(s, t),
-            (Problem::KelvinHelmholtz(k), _) => k.exact_at(s),
-            (Problem::Uniform(u), _) => u.exact_at(),
-            _ => panic!("a {} problem with another problem's solution", self.kind()),
-        }
-    }
+    fn exact_at(&self, solution: &Self::Solution, s: f64, t: f64) -> ExactState;
 
     /// The errors of `particles` at time `t` against the exact solution.
-    pub fn measure<const D: usize>(
+    fn measure<const D: usize>(
         &self,
-        solution: &Solution,
+        solution: &Self::Solution,
         particles: &Particles<D>,
         t: f64,
-    ) -> Result<Vec<Measure>, SetupError> {
-        Ok(match (self, solution) {
-            (Problem::ShockTube(_), Solution::Riemann(r)) => ShockTube::measure(r, particles, t),
-            (Problem::Sedov(s), _) => s.measure(particles, t)?,
-            (Problem::Gresho(g), _) => g.measure(particles),
-            (Problem::Noh(n), _) => n.measure(particles, t),
-            (Problem::Contact(_), Solution::Contact(c)) => c.measure(particles, t),
-            (Problem::HydrostaticSquare(_), Solution::HydrostaticSquare(h)) => {
-                h.measure(particles, t)?
-            }
-            (Problem::KelvinHelmholtz(k), _) => k.measure(particles, t)?,
-            (Problem::Uniform(u), _) => u.measure(particles),
-            _ => panic!("a {} problem with another problem's solution", self.kind()),
-        })
-    }
+    ) -> Result<Vec<Measure>, SetupError>;
 
-    /// The problem's growth history at time `t`, written at every output
-    /// time to `growth.csv` (name and value pairs), if it has one: the
-    /// Kelvin-Helmholtz mode amplitude and the largest `rho v_y^2 / 2`, with
-    /// the reference's (empty where the reference has ended).
-    pub fn history<const D: usize>(
+    /// The history written at every output time to `growth.csv` (name and
+    /// value pairs), if the problem has one.
+    fn history<const D: usize>(
         &self,
         particles: &Particles<D>,
         t: f64,
     ) -> Option<Vec<(&'static str, f64)>> {
-        match self {
-            Problem::KelvinHelmholtz(_) => {
-                let g = KelvinHelmholtz::growth(particles, t);
-                Some(vec![
-                    ("mode", g.mode),
-                    ("mode_reference", g.mode_reference.unwrap_or(f64::NAN)),
-                    ("energy", g.energy),
-                    ("energy_reference", g.energy_reference.unwrap_or(f64::NAN)),
-                ])
+        let _ = (particles, t);
+        None
+    }
+
+    /// How many particles [`Setup::build`] would make, or why it would
+    /// fail, without making them; `eta` and the kernel's support `zeta` as
+    /// in [`Setup::build_with`].
+    fn particle_count<const D: usize>(&self, eta: f64, zeta: f64) -> Result<usize, SetupError>;
+
+    /// The box [`Setup::build`] puts the particles in.
+    fn domain<const D: usize>(&self, eta: f64, zeta: f64) -> Result<Domain<D>, SetupError>;
+}
+
+/// `Err(SetupError::Dimension)` unless `dimension` is one of `P`'s.
+fn defined_in<P: Definition>(dimension: usize) -> Result<(), SetupError> {
+    if P::DIMENSIONS.contains(&dimension) {
+        return Ok(());
+    }
+    let valid: Vec<String> = P::DIMENSIONS.iter().map(usize::to_string).collect();
+    Err(SetupError::Dimension {
+        problem: P::KIND,
+        dimension,
+        valid: valid.join(", "),
+    })
+}
+
+/// The registry: [`Problem`], any of the listed problems, and its
+/// [`Solution`], each dispatching to the problem's [`Definition`].
+macro_rules! problems {
+    ($($(#[$doc:meta])* $name:ident,)+) => {
+        /// Any of the built-in problems.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub enum Problem {
+            $($(#[$doc])* $name($name),)+
+        }
+
+        /// A problem's exact solution, prepared once for a dimension.
+        #[derive(Clone, Debug)]
+        pub enum Solution {
+            $($(#[$doc])* $name(<$name as Definition>::Solution),)+
+        }
+
+        impl Problem {
+            /// Every problem's `problem.kind`, in the registry's order.
+            pub const KINDS: &'static [&'static str] = &[$($name::KIND,)+];
+
+            /// The keys of the problem named `kind` ([`Definition::KEYS`]),
+            /// or `None` for no such problem.
+            pub fn keys(kind: &str) -> Option<&'static [Key]> {
+                $(if kind == $name::KIND {
+                    return Some($name::KEYS);
+                })+
+                None
             }
-            _ => None,
-        }
-    }
 
-    /// How many particles [`build`](Self::build) would make, or why it
-    /// would fail, without making them.
-    pub fn particle_count<const D: usize>(&self, eta: f64, zeta: f64) -> Result<usize, SetupError> {
-        match self {
-            Problem::ShockTube(t) => t.particle_count::<D>(eta, zeta),
-            Problem::Sedov(s) => s.particle_count::<D>(),
-            Problem::Gresho(g) => g.particle_count::<D>(),
-            Problem::Noh(n) => n.particle_count::<D>(eta * zeta),
-            Problem::Contact(c) => c.particle_count::<D>(eta, zeta),
-            Problem::HydrostaticSquare(s) => s.particle_count::<D>(),
-            Problem::KelvinHelmholtz(k) => k.particle_count::<D>(),
-            Problem::Uniform(u) => u.particle_count::<D>(),
-        }
-    }
+            /// The problem named `kind` from the run's settings and the
+            /// problem's keys as `given` ([`Definition::from_parameters`]);
+            /// `None` for no such problem.
+            pub fn from_parameters(
+                kind: &str,
+                resolution: f64,
+                gamma: f64,
+                t_end: f64,
+                lattice: Option<&str>,
+                given: &toml::Table,
+            ) -> Option<Result<Problem, SetupError>> {
+                $(if kind == $name::KIND {
+                    let p = Parameters::new::<$name>(resolution, gamma, t_end, lattice, given);
+                    return Some($name::from_parameters(&p).map(Problem::$name));
+                })+
+                None
+            }
 
-    /// The box [`build`](Self::build) puts the particles in.
-    pub fn domain<const D: usize>(&self, eta: f64, zeta: f64) -> Result<Domain<D>, SetupError> {
-        match self {
-            Problem::ShockTube(t) => t.domain::<D>(eta, zeta),
-            Problem::Sedov(s) => s.domain::<D>(),
-            Problem::Gresho(g) => g.domain::<D>(),
-            Problem::Noh(n) => n.domain::<D>(eta * zeta),
-            Problem::Contact(c) => c.domain::<D>(eta, zeta),
-            Problem::HydrostaticSquare(s) => s.domain::<D>(),
-            Problem::KelvinHelmholtz(k) => k.domain::<D>(),
-            Problem::Uniform(u) => u.domain::<D>(),
+            /// The problem in a plot's title ([`Definition::title`]).
+            pub fn title(&self) -> String {
+                match self {
+                    $(Problem::$name(p) => p.title(),)+
+                }
+            }
+
+            /// The problem's name, as in `problem.kind`.
+            pub fn kind(&self) -> &'static str {
+                match self {
+                    $(Problem::$name(_) => $name::KIND,)+
+                }
+            }
+
+            /// The dimensions it is defined in.
+            pub fn dimensions(&self) -> &'static [usize] {
+                match self {
+                    $(Problem::$name(_) => $name::DIMENSIONS,)+
+                }
+            }
+
+            /// How its profiles are drawn.
+            pub fn profile(&self) -> Profile {
+                match self {
+                    $(Problem::$name(_) => $name::PROFILE,)+
+                }
+            }
+
+            /// What [`exact_at`](Self::exact_at) is, for a plot's legend.
+            pub fn exact_label(&self) -> &'static str {
+                match self {
+                    $(Problem::$name(_) => $name::EXACT_LABEL,)+
+                }
+            }
+
+            /// The exact solution in `dimension` dimensions, or why there is
+            /// none (the problem's states or dimension are invalid).
+            pub fn solution(&self, dimension: usize) -> Result<Solution, SetupError> {
+                match self {
+                    $(Problem::$name(p) => {
+                        defined_in::<$name>(dimension)?;
+                        Ok(Solution::$name(p.solution(dimension)?))
+                    })+
+                }
+            }
+
+            /// The range of the profile coordinate the exact solution is
+            /// compared on at time `t`.
+            pub fn profile_range(&self, solution: &Solution, t: f64) -> (f64, f64) {
+                match (self, solution) {
+                    $((Problem::$name(p), Solution::$name(s)) => p.profile_range(s, t),)+
+                    _ => self.mismatch(),
+                }
+            }
+
+            /// The exact state at profile coordinate `s` and time `t > 0`.
+            pub fn exact_at(&self, solution: &Solution, s: f64, t: f64) -> ExactState {
+                match (self, solution) {
+                    $((Problem::$name(p), Solution::$name(e)) => p.exact_at(e, s, t),)+
+                    _ => self.mismatch(),
+                }
+            }
+
+            /// The errors of `particles` at time `t` against the exact
+            /// solution.
+            pub fn measure<const D: usize>(
+                &self,
+                solution: &Solution,
+                particles: &Particles<D>,
+                t: f64,
+            ) -> Result<Vec<Measure>, SetupError> {
+                match (self, solution) {
+                    $((Problem::$name(p), Solution::$name(s)) => p.measure(s, particles, t),)+
+                    _ => self.mismatch(),
+                }
+            }
+
+            /// The problem's history at time `t` ([`Definition::history`]).
+            pub fn history<const D: usize>(
+                &self,
+                particles: &Particles<D>,
+                t: f64,
+            ) -> Option<Vec<(&'static str, f64)>> {
+                match self {
+                    $(Problem::$name(p) => p.history(particles, t),)+
+                }
+            }
+
+            /// How many particles [`build`](Setup::build) would make, or why
+            /// it would fail, without making them.
+            pub fn particle_count<const D: usize>(
+                &self,
+                eta: f64,
+                zeta: f64,
+            ) -> Result<usize, SetupError> {
+                match self {
+                    $(Problem::$name(p) => p.particle_count::<D>(eta, zeta),)+
+                }
+            }
+
+            /// The box [`build`](Setup::build) puts the particles in.
+            pub fn domain<const D: usize>(
+                &self,
+                eta: f64,
+                zeta: f64,
+            ) -> Result<Domain<D>, SetupError> {
+                match self {
+                    $(Problem::$name(p) => p.domain::<D>(eta, zeta),)+
+                }
+            }
         }
+
+        impl Setup for Problem {
+            /// The problem's own [`Setup::build_with`].
+            fn build_with<const D: usize>(
+                &self,
+                eos: &impl EquationOfState,
+                eta: f64,
+                zeta: f64,
+                place: &mut impl Arrange<D>,
+            ) -> Result<InitialConditions<D>, SetupError> {
+                match self {
+                    $(Problem::$name(p) => p.build_with(eos, eta, zeta, place),)+
+                }
+            }
+        }
+    };
+}
+
+problems! {
+    /// A shock tube.
+    ShockTube,
+    /// The Sedov-Taylor blast.
+    Sedov,
+    /// The Gresho-Chan vortex.
+    Gresho,
+    /// Noh's implosion.
+    Noh,
+    /// A contact discontinuity in pressure equilibrium.
+    Contact,
+    /// Saitoh & Makino's hydrostatic square.
+    HydrostaticSquare,
+    /// McNally et al.'s Kelvin-Helmholtz instability.
+    KelvinHelmholtz,
+    /// A uniform gas, perturbed.
+    Uniform,
+}
+
+impl Problem {
+    /// A solution of another problem passed in: a caller's error.
+    fn mismatch(&self) -> ! {
+        panic!("a {} problem with another problem's solution", self.kind())
     }
 }
 
@@ -471,30 +556,5 @@ pub trait Setup {
         zeta: f64,
     ) -> Result<InitialConditions<D>, SetupError> {
         self.build_with(eos, eta, zeta, &mut LatticeStart)
-    }
-}
-
-impl Setup for Problem {
-    /// The problem's own [`Setup::build_with`]. Noh's implosion and the
-    /// hydrostatic square have only their lattice: a ball of particles with
-    /// a free edge, and a gas around a square hole, are not periodic boxes
-    /// to relax a glass in.
-    fn build_with<const D: usize>(
-        &self,
-        eos: &impl EquationOfState,
-        eta: f64,
-        zeta: f64,
-        place: &mut impl Arrange<D>,
-    ) -> Result<InitialConditions<D>, SetupError> {
-        match self {
-            Problem::ShockTube(t) => t.build_with(eos, eta, zeta, place),
-            Problem::Sedov(s) => s.build_with(eos, eta, zeta, place),
-            Problem::Gresho(g) => g.build_with(eos, eta, zeta, place),
-            Problem::Noh(n) => n.build_with(eos, eta, zeta, place),
-            Problem::Contact(c) => c.build_with(eos, eta, zeta, place),
-            Problem::HydrostaticSquare(s) => s.build_with(eos, eta, zeta, place),
-            Problem::KelvinHelmholtz(k) => k.build_with(eos, eta, zeta, place),
-            Problem::Uniform(u) => u.build_with(eos, eta, zeta, place),
-        }
     }
 }

@@ -4,8 +4,9 @@
 //! internal energy (deficit of density) that schemes leave at the centre.
 
 use crate::glass::{Arrange, only_lattice};
+use crate::parameters::{Key, KeyDefault, Parameters};
 use crate::radial::{density_l1, shell_means, shock_radius};
-use crate::{ExactState, InitialConditions, Measure, Setup, SetupError};
+use crate::{Definition, ExactState, InitialConditions, Measure, Profile, Setup, SetupError};
 use sph_core::{Domain, EquationOfState, Particles, Vector};
 
 /// Noh's problem in `D` dimensions (planar, cylindrical, spherical): the
@@ -53,7 +54,7 @@ impl Noh {
 
     /// The exact state at radius `r` and time `t` in `dimension` dimensions; `v` is
     /// the radial velocity.
-    pub fn exact_at(&self, r: f64, t: f64, dimension: usize) -> ExactState {
+    pub fn state_at(&self, r: f64, t: f64, dimension: usize) -> ExactState {
         let g = self.gamma;
         if r < self.shock_speed() * t {
             let rho = self.density * ((g + 1.0) / (g - 1.0)).powi(dimension as i32);
@@ -105,7 +106,7 @@ impl Noh {
         // The post-shock gas, compressed to rho_2, is measured inside the
         // shock (and its centre inside a quarter of it).
         let dimension = D;
-        let rho_2 = self.exact_at(0.0, self.t_end, dimension).rho;
+        let rho_2 = self.state_at(0.0, self.t_end, dimension).rho;
         let spacing = (self.density / rho_2).powf(1.0 / dimension as f64) / self.resolution;
         crate::measurable(
             self.resolution,
@@ -155,17 +156,62 @@ impl Noh {
             (first < end).then_some((x, first..end))
         }))
     }
+}
 
-    /// How many particles [`build`](Self::build) would make; `support` is
-    /// `eta` times the kernel's support in units of `h`.
-    pub fn particle_count<const D: usize>(&self, support: f64) -> Result<usize, SetupError> {
-        Ok(self.rows::<D>(support)?.map(|(_, k)| k.len()).sum())
+impl Definition for Noh {
+    const KIND: &'static str = "noh";
+    const PROFILE: Profile = Profile::Radial;
+    /// The dimension (the solution is in closed form).
+    type Solution = usize;
+    const KEYS: &'static [Key] = &[
+        Key::new("density", KeyDefault::Number(1.0)),
+        // The exact solution takes the inflow as cold.
+        Key::new("pressure", KeyDefault::Number(1e-6)),
+        Key::new("speed", KeyDefault::Number(1.0)),
+    ];
+
+    fn from_parameters(p: &Parameters) -> Result<Self, SetupError> {
+        Ok(Self {
+            gamma: p.gamma,
+            resolution: p.resolution,
+            density: p.positive("density")?,
+            pressure: p.positive("pressure")?,
+            speed: p.positive("speed")?,
+            t_end: p.t_end,
+        })
+    }
+
+    fn title(&self) -> String {
+        format!(
+            "Noh implosion, inflow speed {}, rho = {}",
+            self.speed, self.density
+        )
+    }
+
+    fn solution(&self, dimension: usize) -> Result<usize, SetupError> {
+        Ok(dimension)
+    }
+
+    /// From the centre over the measured region ([`Noh::region`]).
+    fn profile_range(&self, _dimension: &usize, t: f64) -> (f64, f64) {
+        (0.0, self.region(t).max(0.05))
+    }
+
+    fn exact_at(&self, dimension: &usize, r: f64, t: f64) -> ExactState {
+        self.state_at(r, t, *dimension)
+    }
+
+    /// How many particles [`Setup::build`] would make: a ball four kernel
+    /// supports (`eta zeta` spacings each) wider than what the inflow and
+    /// the measured region cover by `t_end`.
+    fn particle_count<const D: usize>(&self, eta: f64, zeta: f64) -> Result<usize, SetupError> {
+        Ok(self.rows::<D>(eta * zeta)?.map(|(_, k)| k.len()).sum())
     }
 
     /// The box: open, the cube around the initial ball.
-    pub fn domain<const D: usize>(&self, support: f64) -> Result<Domain<D>, SetupError> {
+    fn domain<const D: usize>(&self, eta: f64, zeta: f64) -> Result<Domain<D>, SetupError> {
         self.check::<D>()?;
-        let radius = self.radius(support);
+        let radius = self.radius(eta * zeta);
         Ok(Domain::open(Vector::splat(-radius), Vector::splat(radius)).expect("radius > 0"))
     }
 
@@ -181,9 +227,14 @@ impl Noh {
     /// - `wall`: `|1 - <rho> / rho_2|`, the same for `r < 0.25 R_exact`: the
     ///   density deficit of wall heating at the centre;
     /// - `rho`: L1 of the density over `r < 2 R_exact`.
-    pub fn measure<const D: usize>(&self, particles: &Particles<D>, t: f64) -> Vec<Measure> {
+    fn measure<const D: usize>(
+        &self,
+        _dimension: &usize,
+        particles: &Particles<D>,
+        t: f64,
+    ) -> Result<Vec<Measure>, SetupError> {
         let exact_shock = self.shock_speed() * t;
-        let rho_2 = self.exact_at(0.0, t, D).rho;
+        let rho_2 = self.state_at(0.0, t, D).rho;
         let mean_in = |lo: f64, hi: f64| {
             let (sum, n) = (0..particles.len())
                 .filter(|&i| (lo..hi).contains(&particles.position[i].norm()))
@@ -196,8 +247,8 @@ impl Noh {
         // Half-way to the inflow's density where the shock is (not to the
         // exact post-shock density inside the exact shock radius).
         let radius = shock_radius(&profile, |r| self.density * self.compression(r, t, D));
-        let l1 = density_l1(particles, self.region(t), |r| self.exact_at(r, t, D).rho);
-        vec![
+        let l1 = density_l1(particles, self.region(t), |r| self.state_at(r, t, D).rho);
+        Ok(vec![
             Measure {
                 name: "shock",
                 label: "shock radius error",
@@ -218,14 +269,14 @@ impl Noh {
                 label: "L1(rho)",
                 value: l1,
             },
-        ]
+        ])
     }
 }
 
 impl Setup for Noh {
     /// Builds the particles on the lattice (Noh's has no other start);
     /// `eta` gives the first guess of `h`, `eta` times the kernel's support
-    /// `zeta` the margin of [`particle_count`](Self::particle_count).
+    /// `zeta` the margin of [`particle_count`](Definition::particle_count).
     fn build_with<const D: usize>(
         &self,
         eos: &impl EquationOfState,
@@ -238,7 +289,7 @@ impl Setup for Noh {
         let dx = 1.0 / self.resolution;
         let mass = self.density * dx.powi(D as i32);
         let u = eos.internal_energy(self.density, self.pressure);
-        let mut particles = Particles::with_capacity(self.particle_count::<D>(support)?);
+        let mut particles = Particles::with_capacity(self.particle_count::<D>(eta, zeta)?);
         let cells = 2.0 * (self.radius(support) / dx).ceil();
         let lower = -0.5 * cells * dx;
         for (row, range) in self.rows::<D>(support)? {
@@ -251,7 +302,7 @@ impl Setup for Noh {
         }
         Ok(InitialConditions {
             particles,
-            domain: self.domain::<D>(support)?,
+            domain: self.domain::<D>(eta, zeta)?,
         })
     }
 }
@@ -277,19 +328,19 @@ mod tests {
         let n = noh();
         assert!((n.shock_speed() - 1.0 / 3.0).abs() < 1e-15);
         // 2D: 16 behind the shock, 4 just ahead of it at t = 0.6 (r = 0.2).
-        let behind = n.exact_at(0.199, 0.6, 2);
+        let behind = n.state_at(0.199, 0.6, 2);
         assert!((behind.rho - 16.0).abs() < 1e-12);
         assert!((behind.p - 16.0 / 3.0).abs() < 1e-12);
-        assert!((n.exact_at(0.2 + 1e-12, 0.6, 2).rho - 4.0).abs() < 1e-9);
+        assert!((n.state_at(0.2 + 1e-12, 0.6, 2).rho - 4.0).abs() < 1e-9);
         // 3D: 64 and (1 + 3)^2 = 16; 1D: 4 and 1.
-        assert!((n.exact_at(0.1, 0.6, 3).rho - 64.0).abs() < 1e-12);
-        assert!((n.exact_at(0.2 + 1e-12, 0.6, 3).rho - 16.0).abs() < 1e-9);
-        assert!((n.exact_at(0.1, 0.6, 1).rho - 4.0).abs() < 1e-12);
-        assert!((n.exact_at(0.3, 0.6, 1).rho - 1.0).abs() < 1e-12);
+        assert!((n.state_at(0.1, 0.6, 3).rho - 64.0).abs() < 1e-12);
+        assert!((n.state_at(0.2 + 1e-12, 0.6, 3).rho - 16.0).abs() < 1e-9);
+        assert!((n.state_at(0.1, 0.6, 1).rho - 4.0).abs() < 1e-12);
+        assert!((n.state_at(0.3, 0.6, 1).rho - 1.0).abs() < 1e-12);
         // Mass: what streamed through r = R in [0, t] is what is behind it.
         // In 2D, 2 pi R rho_2 R / 2... checked as the flux balance
         // rho_2 v_s = rho_ahead (v0 + v_s) at the shock (Rankine-Hugoniot).
-        let ahead = n.exact_at(0.2 + 1e-12, 0.6, 2).rho;
+        let ahead = n.state_at(0.2 + 1e-12, 0.6, 2).rho;
         assert!((16.0 * n.shock_speed() - ahead * (1.0 + n.shock_speed())).abs() < 1e-9);
     }
 
@@ -303,7 +354,7 @@ mod tests {
         fn check<const D: usize>(n: &Noh, eos: &IdealGas) {
             let ic = n.build::<D>(eos, 1.0, 2.0).unwrap();
             let p = &ic.particles;
-            assert_eq!(p.len(), n.particle_count::<D>(2.0).unwrap(), "{D}D");
+            assert_eq!(p.len(), n.particle_count::<D>(1.0, 2.0).unwrap(), "{D}D");
             let radius = n.radius(2.0);
             assert!(
                 p.position
@@ -327,7 +378,7 @@ mod tests {
             ..noh()
         };
         assert!(matches!(
-            huge.particle_count::<3>(2.0),
+            huge.particle_count::<3>(1.0, 2.0),
             Err(SetupError::TooManyParticles(_))
         ));
     }
@@ -338,7 +389,7 @@ mod tests {
         let n = noh();
         let ic = n.build::<2>(&eos, 1.0, 3.0).unwrap();
         let p = &ic.particles;
-        assert_eq!(p.len(), n.particle_count::<2>(3.0).unwrap());
+        assert_eq!(p.len(), n.particle_count::<2>(1.0, 3.0).unwrap());
         // The ball reaches 0.4 + 0.6 + 4 supports = 1.24.
         let r_max = p.position.iter().map(|x| x.norm()).fold(0.0, f64::max);
         assert!(r_max > 1.2 && r_max <= 1.24, "{r_max}");
@@ -349,9 +400,9 @@ mod tests {
         // The exact solution put on the particles measures no error.
         let mut q = p.clone();
         for i in 0..q.len() {
-            q.density[i] = n.exact_at(q.position[i].norm(), 0.6, 2).rho;
+            q.density[i] = n.state_at(q.position[i].norm(), 0.6, 2).rho;
         }
-        let m = n.measure(&q, 0.6);
+        let m = n.measure(&2, &q, 0.6).unwrap();
         assert!(m[1].value < 1e-12 && m[2].value.abs() < 1e-12 && m[3].value < 1e-12);
         assert!(m[0].value < 0.02, "{m:?}");
     }

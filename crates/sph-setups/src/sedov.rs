@@ -5,9 +5,10 @@
 
 use crate::glass::Arrange;
 use crate::lattice::UnitBox;
+use crate::parameters::{Key, KeyDefault, Parameters};
 use crate::radial::{density_l1, shell_means, shell_means_of, shock_radius};
 use crate::sedov_taylor::SedovTaylor;
-use crate::{ExactState, InitialConditions, Measure, Setup, SetupError};
+use crate::{Definition, ExactState, InitialConditions, Measure, Profile, Setup, SetupError};
 use sph_core::{Domain, EquationOfState, Particles, Vector};
 
 /// A Sedov-Taylor blast in the periodic box `[-1/2, 1/2]^D`: a lattice of
@@ -40,26 +41,6 @@ pub struct Sedov {
 pub const SEDOV_MAX_RADIUS: f64 = 0.4;
 
 impl Sedov {
-    /// The exact solution in `dimension` dimensions.
-    pub fn solution(&self, dimension: usize) -> Result<SedovTaylor, SetupError> {
-        SedovTaylor::new(self.gamma, dimension).map_err(|e| SetupError::Invalid {
-            key: "eos.gamma",
-            value: self.gamma,
-            requirement: e.to_string(),
-        })
-    }
-
-    /// The exact state at radius `r` and time `t`; `v` is the radial
-    /// velocity.
-    pub fn exact_at(&self, solution: &SedovTaylor, r: f64, t: f64) -> ExactState {
-        let s = solution.sample(r, t, self.energy, self.density);
-        ExactState {
-            rho: s.rho,
-            v: s.v,
-            p: s.p,
-        }
-    }
-
     fn check<const D: usize>(&self) -> Result<UnitBox, SetupError> {
         let lattice = UnitBox::new::<D>(self.resolution)?;
         for (key, value) in [
@@ -95,14 +76,74 @@ impl Sedov {
         )?;
         Ok(lattice)
     }
+}
 
-    /// How many particles [`build`](Self::build) would make.
-    pub fn particle_count<const D: usize>(&self) -> Result<usize, SetupError> {
+impl Definition for Sedov {
+    const KIND: &'static str = "sedov";
+    const PROFILE: Profile = Profile::Radial;
+    type Solution = SedovTaylor;
+    const KEYS: &'static [Key] = &[
+        Key::new("energy", KeyDefault::Number(1.0)),
+        Key::new("density", KeyDefault::Number(1.0)),
+        // The exact solution takes the gas as cold.
+        Key::new("pressure", KeyDefault::Number(1e-6)),
+    ];
+
+    fn from_parameters(p: &Parameters) -> Result<Self, SetupError> {
+        Ok(Self {
+            gamma: p.gamma,
+            resolution: p.resolution,
+            energy: p.positive("energy")?,
+            density: p.positive("density")?,
+            pressure: p.positive("pressure")?,
+            t_end: p.t_end,
+        })
+    }
+
+    fn title(&self) -> String {
+        format!(
+            "Sedov-Taylor blast, E = {}, rho = {}",
+            self.energy, self.density
+        )
+    }
+
+    /// The exact solution in `dimension` dimensions.
+    fn solution(&self, dimension: usize) -> Result<SedovTaylor, SetupError> {
+        SedovTaylor::new(self.gamma, dimension).map_err(|e| SetupError::Invalid {
+            key: "eos.gamma",
+            value: self.gamma,
+            requirement: e.to_string(),
+        })
+    }
+
+    /// The exact state at radius `r` and time `t`; `v` is the radial
+    /// velocity.
+    fn exact_at(&self, solution: &SedovTaylor, r: f64, t: f64) -> ExactState {
+        let s = solution.sample(r, t, self.energy, self.density);
+        ExactState {
+            rho: s.rho,
+            v: s.v,
+            p: s.p,
+        }
+    }
+
+    /// From the centre to 1.25 times the shock radius at `t`.
+    fn profile_range(&self, solution: &SedovTaylor, t: f64) -> (f64, f64) {
+        (
+            0.0,
+            1.25 * solution
+                .shock_radius(self.energy, self.density, t)
+                .max(1e-3),
+        )
+    }
+
+    /// How many particles [`Setup::build`] would make.
+    fn particle_count<const D: usize>(&self, _eta: f64, _zeta: f64) -> Result<usize, SetupError> {
         Ok(self.check::<D>()?.count)
     }
 
     /// The periodic box.
-    pub fn domain<const D: usize>(&self) -> Result<Domain<D>, SetupError> {
+    fn domain<const D: usize>(&self, _eta: f64, _zeta: f64) -> Result<Domain<D>, SetupError> {
         self.check::<D>()?;
         Ok(UnitBox::domain())
     }
@@ -114,12 +155,12 @@ impl Sedov {
     ///   ambient density) against the exact one;
     /// - `rho`: L1 of the density over `r < 1.2 R(t)`, the mean of
     ///   `|rho_i - rho_exact(r_i)|`.
-    pub fn measure<const D: usize>(
+    fn measure<const D: usize>(
         &self,
+        solution: &SedovTaylor,
         particles: &Particles<D>,
         t: f64,
     ) -> Result<Vec<Measure>, SetupError> {
-        let solution = self.solution(D)?;
         let exact_radius = solution.shock_radius(self.energy, self.density, t);
         let compression = (self.gamma + 1.0) / (self.gamma - 1.0);
         // Shells of half the post-shock spacing.
@@ -127,7 +168,7 @@ impl Sedov {
         let region = 1.2 * exact_radius;
         let profile = shell_means(particles, dr, region, |i| particles.density[i]);
         let radius = shock_radius(&profile, |_| self.density);
-        let l1 = density_l1(particles, region, |r| self.exact_at(&solution, r, t).rho);
+        let l1 = density_l1(particles, region, |r| self.exact_at(solution, r, t).rho);
         Ok(vec![
             Measure {
                 name: "shock",
@@ -370,7 +411,7 @@ mod tests {
     fn a_shock_beyond_the_box_is_refused_with_the_key() {
         let mut s = sedov();
         s.t_end = 1.0;
-        let err = s.particle_count::<2>().unwrap_err().to_string();
+        let err = s.particle_count::<2>(1.2, 2.0).unwrap_err().to_string();
         assert!(err.contains("time.t_end"), "{err}");
         // The largest t_end it names is accepted.
         let latest: f64 = err
@@ -381,10 +422,10 @@ mod tests {
             .parse()
             .unwrap();
         s.t_end = latest * (1.0 - 1e-3);
-        assert!(s.particle_count::<2>().is_ok(), "{latest}");
+        assert!(s.particle_count::<2>(1.2, 2.0).is_ok(), "{latest}");
         s.t_end = 0.1;
         s.pressure = -1.0;
-        let err = s.particle_count::<3>().unwrap_err().to_string();
+        let err = s.particle_count::<3>(1.2, 2.0).unwrap_err().to_string();
         assert!(err.contains("problem.pressure"), "{err}");
     }
 
@@ -397,7 +438,7 @@ mod tests {
         for i in 0..p.len() {
             p.density[i] = s.exact_at(&solution, p.position[i].norm(), 0.1).rho;
         }
-        let m = s.measure(&p, 0.1).unwrap();
+        let m = s.measure(&solution, &p, 0.1).unwrap();
         assert!(m[1].value < 1e-12, "{m:?}");
         // The sharp exact jump is found within a shell.
         assert!(m[0].value < 0.03, "{m:?}");

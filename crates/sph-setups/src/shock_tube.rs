@@ -2,7 +2,8 @@
 
 use crate::glass::{Arrange, Region};
 use crate::lattice::periodic_slab;
-use crate::{ExactState, InitialConditions, Measure, Setup, SetupError};
+use crate::parameters::{Key, KeyDefault, Parameters};
+use crate::{Definition, ExactState, InitialConditions, Measure, Profile, Setup, SetupError};
 use sph_core::{Domain, EquationOfState, Particles, Vector};
 use sph_physics::riemann::{ExactRiemann, PrimitiveState, RiemannSolution};
 
@@ -171,7 +172,7 @@ impl ShockTube {
     }
 
     /// The exact state at `x` and time `t > 0`.
-    pub fn exact_at(solution: &RiemannSolution, x: f64, t: f64) -> PrimitiveState {
+    pub fn primitive_at(solution: &RiemannSolution, x: f64, t: f64) -> PrimitiveState {
         solution.sample(x / t)
     }
 
@@ -188,7 +189,7 @@ impl ShockTube {
             if x.abs() > L1_REGION {
                 continue;
             }
-            let exact = Self::exact_at(solution, x, t);
+            let exact = Self::primitive_at(solution, x, t);
             sums[0] += (particles.density[i] - exact.rho).abs();
             sums[1] += (particles.velocity[i][0] - exact.u).abs();
             sums[2] += (particles.pressure[i] - exact.p).abs();
@@ -207,61 +208,6 @@ impl ShockTube {
             p: mean(sums[2]),
             count,
         }
-    }
-
-    /// The L1 errors and the shock positions as [`Measure`]s: `rho`, `v` and
-    /// `p` (see [`L1Errors`]); where the exact solution has a shock, `shock`,
-    /// the relative error of its position (the worst of two shocks); and in
-    /// 2D and 3D `spread`, how far the front's position differs across the
-    /// tube, in pre-shock particle spacings (see [`ShockTube::shock_fronts`]).
-    pub fn measure<const D: usize>(
-        solution: &RiemannSolution,
-        particles: &Particles<D>,
-        t: f64,
-    ) -> Vec<Measure> {
-        let l1 = Self::l1_errors(solution, particles, t);
-        let fronts = Self::shock_fronts(solution, particles, t);
-        let mut measures = vec![
-            Measure {
-                name: "rho",
-                label: "L1(rho)",
-                value: l1.rho,
-            },
-            Measure {
-                name: "v",
-                label: "L1(v)",
-                value: l1.v,
-            },
-            Measure {
-                name: "p",
-                label: "L1(P)",
-                value: l1.p,
-            },
-        ];
-        if !fronts.is_empty() {
-            let worst = |f: fn(&ShockFront) -> f64| {
-                fronts.iter().map(f).fold(f64::NEG_INFINITY, |a, b| {
-                    if a.is_nan() || b.is_nan() {
-                        f64::NAN
-                    } else {
-                        a.max(b)
-                    }
-                })
-            };
-            measures.push(Measure {
-                name: "shock",
-                label: "shock position error",
-                value: worst(|f| (f.position / f.exact - 1.0).abs()),
-            });
-            if D > 1 {
-                measures.push(Measure {
-                    name: "spread",
-                    label: "shock spread (spacings)",
-                    value: worst(|f| f.spread),
-                });
-            }
-        }
-        measures
     }
 
     /// The shocks of the exact solution, each with its position measured on
@@ -325,17 +271,6 @@ impl ShockTube {
             });
         }
         fronts
-    }
-
-    /// The exact state at `x` and time `t > 0` as an [`ExactState`] (`v`
-    /// along x).
-    pub fn exact_state(solution: &RiemannSolution, x: f64, t: f64) -> ExactState {
-        let s = Self::exact_at(solution, x, t);
-        ExactState {
-            rho: s.rho,
-            v: s.u,
-            p: s.p,
-        }
     }
 
     fn check(&self) -> Result<(), SetupError> {
@@ -440,19 +375,6 @@ impl ShockTube {
         })
     }
 
-    /// How many particles [`build`](Self::build) would make (without
-    /// making them), or why it would fail.
-    pub fn particle_count<const D: usize>(&self, eta: f64, zeta: f64) -> Result<usize, SetupError> {
-        Ok(self.layout::<D>(eta, zeta)?.total)
-    }
-
-    /// The periodic box [`build`](Self::build) puts the particles in,
-    /// without making them.
-    pub fn domain<const D: usize>(&self, eta: f64, zeta: f64) -> Result<Domain<D>, SetupError> {
-        let layout = self.layout::<D>(eta, zeta)?;
-        Self::periodic_box(layout.x_min, layout.x_max, layout.width)
-    }
-
     /// `[x_min, x_max]` along the tube, `[-width/2, width/2]` across,
     /// periodic in every direction.
     fn periodic_box<const D: usize>(
@@ -465,6 +387,130 @@ impl ShockTube {
             value: width,
             requirement: "must be a finite number > 0".into(),
         })
+    }
+}
+
+impl Definition for ShockTube {
+    const KIND: &'static str = "shock_tube";
+    const PROFILE: Profile = Profile::Tube;
+    type Solution = RiemannSolution;
+    const KEYS: &'static [Key] = &[
+        Key::new("left", KeyDefault::Required),
+        Key::new("right", KeyDefault::Required),
+        Key::new("width", KeyDefault::Chosen),
+    ];
+
+    fn from_parameters(p: &Parameters) -> Result<Self, SetupError> {
+        let lattice = match p.lattice {
+            None | Some("glass") => TubeLattice::default(),
+            Some(name) => name.parse().map_err(|e: String| SetupError::Parameter {
+                key: "problem.lattice".into(),
+                value: format!("{name:?}"),
+                requirement: e,
+            })?,
+        };
+        Ok(Self {
+            left: p.state("left")?,
+            right: p.state("right")?,
+            gamma: p.gamma,
+            resolution: p.resolution,
+            t_end: p.t_end,
+            width: p.optional_positive("width")?,
+            lattice,
+        })
+    }
+
+    fn title(&self) -> String {
+        let (l, r) = (self.left, self.right);
+        format!(
+            "shock tube (rho, v, P) = ({}, {}, {}) | ({}, {}, {})",
+            l.rho, l.u, l.p, r.rho, r.u, r.p
+        )
+    }
+
+    /// The exact solution (Toro's exact Riemann solver), the same in every
+    /// dimension.
+    fn solution(&self, _dimension: usize) -> Result<RiemannSolution, SetupError> {
+        self.exact()
+    }
+
+    /// The exact state at `x` and time `t > 0` (`v` along x).
+    fn exact_at(&self, solution: &RiemannSolution, x: f64, t: f64) -> ExactState {
+        let s = Self::primitive_at(solution, x, t);
+        ExactState {
+            rho: s.rho,
+            v: s.u,
+            p: s.p,
+        }
+    }
+
+    /// The L1 errors and the shock positions as [`Measure`]s: `rho`, `v` and
+    /// `p` (see [`L1Errors`]); where the exact solution has a shock, `shock`,
+    /// the relative error of its position (the worst of two shocks); and in
+    /// 2D and 3D `spread`, how far the front's position differs across the
+    /// tube, in pre-shock particle spacings (see [`ShockTube::shock_fronts`]).
+    fn measure<const D: usize>(
+        &self,
+        solution: &RiemannSolution,
+        particles: &Particles<D>,
+        t: f64,
+    ) -> Result<Vec<Measure>, SetupError> {
+        let l1 = ShockTube::l1_errors(solution, particles, t);
+        let fronts = ShockTube::shock_fronts(solution, particles, t);
+        let mut measures = vec![
+            Measure {
+                name: "rho",
+                label: "L1(rho)",
+                value: l1.rho,
+            },
+            Measure {
+                name: "v",
+                label: "L1(v)",
+                value: l1.v,
+            },
+            Measure {
+                name: "p",
+                label: "L1(P)",
+                value: l1.p,
+            },
+        ];
+        if !fronts.is_empty() {
+            let worst = |f: fn(&ShockFront) -> f64| {
+                fronts.iter().map(f).fold(f64::NEG_INFINITY, |a, b| {
+                    if a.is_nan() || b.is_nan() {
+                        f64::NAN
+                    } else {
+                        a.max(b)
+                    }
+                })
+            };
+            measures.push(Measure {
+                name: "shock",
+                label: "shock position error",
+                value: worst(|f| (f.position / f.exact - 1.0).abs()),
+            });
+            if D > 1 {
+                measures.push(Measure {
+                    name: "spread",
+                    label: "shock spread (spacings)",
+                    value: worst(|f| f.spread),
+                });
+            }
+        }
+        Ok(measures)
+    }
+
+    /// How many particles [`Setup::build`] would make (without
+    /// making them), or why it would fail.
+    fn particle_count<const D: usize>(&self, eta: f64, zeta: f64) -> Result<usize, SetupError> {
+        Ok(self.layout::<D>(eta, zeta)?.total)
+    }
+
+    /// The periodic box [`Setup::build`] puts the particles in,
+    /// without making them.
+    fn domain<const D: usize>(&self, eta: f64, zeta: f64) -> Result<Domain<D>, SetupError> {
+        let layout = self.layout::<D>(eta, zeta)?;
+        Self::periodic_box(layout.x_min, layout.x_max, layout.width)
     }
 }
 
@@ -632,7 +678,7 @@ mod tests {
         let mut p = Particles::<1>::new();
         for k in 0..90 {
             let x = -0.445 + 0.01 * k as f64;
-            let e = ShockTube::exact_at(&solution, x, 0.2);
+            let e = ShockTube::primitive_at(&solution, x, 0.2);
             let id = p.push(Vector([x]), Vector([e.u + 0.5]), 1.0, 1.0, 0.01);
             p.density[id as usize] = e.rho;
             p.pressure[id as usize] = e.p - 0.25;
@@ -773,7 +819,7 @@ mod tests {
             "{fronts:?}"
         );
         assert!(fronts[0].spread.abs() < 1e-12);
-        let m = ShockTube::measure(&solution, &plane, t);
+        let m = sod().measure(&solution, &plane, t).unwrap();
         let shock = m.iter().find(|m| m.name == "shock").unwrap().value;
         assert!((shock - 0.01).abs() < 1e-10, "{shock}");
         // The upper half of the rows 0.002 ahead: a spread of 0.2 pre-shock
@@ -824,7 +870,9 @@ mod tests {
             )
             .unwrap();
         assert!(ShockTube::shock_fronts(&none, &p, 0.15).is_empty());
-        let names: Vec<_> = ShockTube::measure(&none, &p, 0.15)
+        let names: Vec<_> = sod()
+            .measure(&none, &p, 0.15)
+            .unwrap()
             .iter()
             .map(|m| m.name)
             .collect();

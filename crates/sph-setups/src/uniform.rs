@@ -5,7 +5,8 @@
 
 use crate::glass::Arrange;
 use crate::lattice::UnitBox;
-use crate::{ExactState, InitialConditions, Measure, Setup, SetupError};
+use crate::parameters::{Key, KeyDefault, Parameters};
+use crate::{Definition, ExactState, InitialConditions, Measure, Profile, Setup, SetupError};
 use sph_core::{Domain, EquationOfState, Particles, Vector};
 use sph_neighbours::{KdTreeSearch, NeighbourSearch};
 
@@ -81,24 +82,50 @@ impl Uniform {
         Ok(lattice)
     }
 
-    /// How many particles [`build`](Self::build) would make.
-    pub fn particle_count<const D: usize>(&self) -> Result<usize, SetupError> {
-        Ok(self.check::<D>()?.count)
-    }
-
-    /// The periodic box.
-    pub fn domain<const D: usize>(&self) -> Result<Domain<D>, SetupError> {
-        self.check::<D>()?;
-        Ok(UnitBox::domain())
-    }
-
     /// The sound speed of the uniform state, `sqrt(gamma P / rho)`.
     pub fn sound_speed(&self) -> f64 {
         (self.gamma * self.pressure / self.density).sqrt()
     }
+}
+
+impl Definition for Uniform {
+    const KIND: &'static str = "uniform";
+    const PROFILE: Profile = Profile::Tube;
+    /// The state stays uniform.
+    type Solution = ();
+    const KEYS: &'static [Key] = &[
+        Key::new("density", KeyDefault::Number(1.0)),
+        Key::new("pressure", KeyDefault::Number(1.0)),
+        Key::new("jitter", KeyDefault::Number(0.0)),
+        Key::new("velocity_jitter", KeyDefault::Number(0.0)),
+        Key::new("seed", KeyDefault::Integer(1)),
+    ];
+
+    fn from_parameters(p: &Parameters) -> Result<Self, SetupError> {
+        Ok(Self {
+            resolution: p.resolution,
+            density: p.positive("density")?,
+            pressure: p.positive("pressure")?,
+            gamma: p.gamma,
+            jitter: p.number("jitter")?,
+            velocity_jitter: p.number("velocity_jitter")?,
+            seed: p.integer("seed")?,
+        })
+    }
+
+    fn title(&self) -> String {
+        format!(
+            "uniform gas, rho = {}, P = {}, jitter {}, velocity jitter {} c_s",
+            self.density, self.pressure, self.jitter, self.velocity_jitter
+        )
+    }
+
+    fn solution(&self, _dimension: usize) -> Result<(), SetupError> {
+        Ok(())
+    }
 
     /// The uniform state.
-    pub fn exact_at(&self) -> ExactState {
+    fn exact_at(&self, _: &(), _x: f64, _t: f64) -> ExactState {
         ExactState {
             rho: self.density,
             v: 0.0,
@@ -111,7 +138,12 @@ impl Uniform {
     /// distance between two particles in lattice spacings (the pairing
     /// instability drives it towards 0; a lattice has 1), and the fraction
     /// of the particles closer than [`PAIRED_SEPARATION`] spacings to another.
-    pub fn measure<const D: usize>(&self, particles: &Particles<D>) -> Vec<Measure> {
+    fn measure<const D: usize>(
+        &self,
+        _: &(),
+        particles: &Particles<D>,
+        _t: f64,
+    ) -> Result<Vec<Measure>, SetupError> {
         let n = particles.len().max(1) as f64;
         let rho = particles
             .density
@@ -137,7 +169,7 @@ impl Uniform {
             ),
             None => (f64::NAN, f64::NAN),
         };
-        vec![
+        Ok(vec![
             Measure {
                 name: "rho",
                 label: "L1(rho)/rho_0",
@@ -158,7 +190,18 @@ impl Uniform {
                 label: "fraction closer than 0.1 dx to another",
                 value: paired,
             },
-        ]
+        ])
+    }
+
+    /// How many particles [`Setup::build`] would make.
+    fn particle_count<const D: usize>(&self, _eta: f64, _zeta: f64) -> Result<usize, SetupError> {
+        Ok(self.check::<D>()?.count)
+    }
+
+    /// The periodic box.
+    fn domain<const D: usize>(&self, _eta: f64, _zeta: f64) -> Result<Domain<D>, SetupError> {
+        self.check::<D>()?;
+        Ok(UnitBox::domain())
     }
 }
 
@@ -270,9 +313,11 @@ mod tests {
         // The smallest separation of a lattice is one spacing; a jitter of
         // 0.3 spacings brings two points at most 0.6 spacings closer.
         let lattice = uniform(0.0, 0.0).build::<3>(&eos, 1.2, 2.0).unwrap();
-        let m = uniform(0.0, 0.0).measure(&lattice.particles);
+        let m = uniform(0.0, 0.0)
+            .measure(&(), &lattice.particles, 0.0)
+            .unwrap();
         assert!((m[2].value - 1.0).abs() < 1e-12, "{m:?}");
-        let m = uniform(0.3, 0.1).measure(p);
+        let m = uniform(0.3, 0.1).measure(&(), p, 0.0).unwrap();
         assert!(m[2].value >= 0.4 - 1e-12 && m[2].value < 1.0, "{m:?}");
         assert!(m[1].value > 0.0 && m[1].value < 0.1 * 3f64.sqrt());
         assert_eq!(m[3].name, "paired");
@@ -312,7 +357,9 @@ mod tests {
             (0.0, -1.0, "problem.velocity_jitter"),
             (0.0, f64::INFINITY, "problem.velocity_jitter"),
         ] {
-            let err = uniform(jitter, velocity).particle_count::<2>().unwrap_err();
+            let err = uniform(jitter, velocity)
+                .particle_count::<2>(1.2, 2.0)
+                .unwrap_err();
             assert!(
                 matches!(err, SetupError::Invalid { key: k, .. } if k == key),
                 "{err}"

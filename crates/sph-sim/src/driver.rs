@@ -6,13 +6,12 @@ use crate::simulation::{Integrator, PhaseTimes, SimError, Simulation, Simulation
 use sph_core::{EquationOfState, IdealGas, unit_ball_volume};
 use sph_io::{
     CflLengthConfig, ConductionSignalConfig, Config, DiagnosticsRow, DiagnosticsWriter, Format,
-    MetaValue, ProblemKind, SmoothingLengthMode, SnapshotInfo, ViscosityKind,
-    ViscositySwitchConfig, flatten_parameters, parameter_record, write_atomically,
-    write_csv_snapshot, write_hdf5_snapshot, write_vtu_snapshot,
+    MetaValue, SmoothingLengthMode, SnapshotInfo, ViscosityKind, ViscositySwitchConfig,
+    flatten_parameters, parameter_record, write_atomically, write_csv_snapshot,
+    write_hdf5_snapshot, write_vtu_snapshot,
 };
 use sph_kernels::{Kernel, KernelVisitor};
 use sph_physics::conduction::{ConductionSignal, Price2008Conduction};
-use sph_physics::riemann::PrimitiveState;
 use sph_physics::riemann::RiemannSolverKind;
 use sph_physics::scheme::{
     Reconstruction, RiemannInterface, SchemeParameters, VolumeInterpolation,
@@ -27,10 +26,7 @@ use sph_physics::{
 };
 use sph_setups::Setup as _;
 use sph_setups::glass::{Glass, GlassReport};
-use sph_setups::{
-    Contact, Gresho, HydrostaticSquare, InitialConditions, KelvinHelmholtz, L1Errors, Measure, Noh,
-    Problem, Sedov, SetupError, ShockTube, Solution, Uniform,
-};
+use sph_setups::{InitialConditions, L1Errors, Measure, Problem, SetupError, ShockTube, Solution};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -655,80 +651,11 @@ pub(crate) fn initial_conditions<const D: usize, K: Kernel>(
     Ok(ic)
 }
 
-/// The problem a configuration describes.
+/// The problem a configuration describes ([`Config::problem`]).
 pub fn problem(config: &Config) -> Problem {
-    let p = &config.problem;
-    let gamma = config.eos.gamma;
-    let t_end = config.time.t_end;
-    match p.kind {
-        ProblemKind::ShockTube => {
-            let state = |s: sph_io::StateConfig| PrimitiveState::new(s.rho, s.v, s.p);
-            let (left, right) = p.states();
-            Problem::ShockTube(ShockTube {
-                left: state(left),
-                right: state(right),
-                gamma,
-                resolution: p.resolution,
-                t_end,
-                width: p.width,
-                lattice: p.lattice(),
-            })
-        }
-        ProblemKind::Sedov => Problem::Sedov(Sedov {
-            gamma,
-            resolution: p.resolution,
-            energy: p.energy(),
-            density: p.density(),
-            pressure: p.pressure(),
-            t_end,
-        }),
-        ProblemKind::Gresho => Problem::Gresho(Gresho {
-            resolution: p.resolution,
-        }),
-        ProblemKind::Noh => Problem::Noh(Noh {
-            gamma,
-            resolution: p.resolution,
-            density: p.density(),
-            pressure: p.pressure(),
-            speed: p.speed(),
-            t_end,
-        }),
-        ProblemKind::Contact => Problem::Contact(Contact {
-            rho_left: p.rho_left(),
-            rho_right: p.rho_right(),
-            pressure: p.pressure(),
-            velocity: p.velocity(1)[0],
-            gamma,
-            resolution: p.resolution,
-            t_end,
-        }),
-        ProblemKind::HydrostaticSquare => {
-            let v = p.velocity(2);
-            Problem::HydrostaticSquare(HydrostaticSquare {
-                rho_inside: p.rho_inside(),
-                rho_outside: p.rho_outside(),
-                pressure: p.pressure(),
-                velocity: [v[0], v[1]],
-                gamma,
-                resolution: p.resolution,
-                t_end,
-            })
-        }
-        ProblemKind::KelvinHelmholtz => Problem::KelvinHelmholtz(KelvinHelmholtz {
-            resolution: p.resolution,
-            gamma,
-            t_end,
-        }),
-        ProblemKind::Uniform => Problem::Uniform(Uniform {
-            resolution: p.resolution,
-            density: p.density(),
-            pressure: p.pressure(),
-            gamma,
-            jitter: p.jitter(),
-            velocity_jitter: p.velocity_jitter(),
-            seed: p.seed(),
-        }),
-    }
+    config
+        .problem()
+        .expect("a parsed configuration names a valid problem")
 }
 
 /// Everything an HDF5 snapshot of a run records besides the particles and
@@ -752,7 +679,7 @@ impl SnapshotTemplate {
         let periodic = core::array::from_fn(|a| a >= D || domain.is_periodic(a));
         Self(SnapshotInfo {
             time: 0.0,
-            run_name: config.problem.kind.name().to_owned(),
+            run_name: config.problem.kind.clone(),
             box_size,
             shift,
             periodic,
@@ -1095,7 +1022,9 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
         .sum();
     let measures = problem.measure(&solution, &sim.particles, sim.time)?;
     let l1 = match &solution {
-        Solution::Riemann(riemann) => Some(ShockTube::l1_errors(riemann, &sim.particles, sim.time)),
+        Solution::ShockTube(riemann) => {
+            Some(ShockTube::l1_errors(riemann, &sim.particles, sim.time))
+        }
         _ => None,
     };
     Ok(RunSummary {
