@@ -21,9 +21,11 @@
 //! - [`Uniform`]: a uniform gas with a perturbed lattice and random
 //!   velocities (the end-to-end benchmark, the pairing test).
 //!
-//! [`Problem`] holds any of them and answers for all: the particles, the
-//! box, the exact state along the problem's profile coordinate and the
-//! [`Measure`]s of a run.
+//! Each problem implements [`Definition`] in its own file: its name and
+//! `[problem]` keys ([`parameters`]), its set-up ([`Setup`]), its exact
+//! solution and the [`Measure`]s of a run. [`Problem`], generated from one
+//! list (the `problems!` registry below), holds any of them and answers for
+//! all.
 
 mod contact;
 pub mod glass;
