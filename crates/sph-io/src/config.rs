@@ -33,6 +33,28 @@ pub enum ConfigError {
     },
 }
 
+/// A problem's refusal of its keys ([`Config::problem`]) as the error of
+/// the key it names.
+fn problem_error(e: SetupError) -> ConfigError {
+    match e {
+        SetupError::Parameter {
+            key,
+            value,
+            requirement,
+        } => ConfigError::Invalid {
+            key,
+            value,
+            requirement,
+        },
+        SetupError::Invalid {
+            key,
+            value,
+            requirement,
+        } => invalid(key, value, requirement),
+        other => invalid("problem", "(given)", other),
+    }
+}
+
 fn invalid(key: &str, value: impl ToString, requirement: impl ToString) -> ConfigError {
     ConfigError::Invalid {
         key: key.to_owned(),
@@ -79,9 +101,6 @@ impl PartialEq for Config {
     }
 }
 
-/// The `problem.lattice` value of the glass start.
-const GLASS: &str = "glass";
-
 /// `[problem]`: `kind`, `dimension`, `resolution` and `lattice`, and the
 /// keys of that kind, which the problem declares
 /// ([`sph_setups::Definition::KEYS`]); a key of another kind is an error.
@@ -109,7 +128,7 @@ pub struct ProblemConfig {
 impl ProblemConfig {
     /// Whether `problem.lattice = "glass"`.
     pub fn glass(&self) -> bool {
-        self.lattice.as_deref() == Some(GLASS)
+        self.lattice.as_deref() == Some(sph_setups::glass::GLASS)
     }
 }
 
@@ -797,13 +816,6 @@ impl Config {
             p.lattice.as_deref(),
             &p.keys,
         )
-        .unwrap_or_else(|| {
-            Err(SetupError::Parameter {
-                key: "problem.kind".into(),
-                value: format!("{:?}", p.kind),
-                requirement: format!("must be one of {}", Problem::KINDS.join(", ")),
-            })
-        })
     }
 
     /// The scheme.
@@ -856,7 +868,7 @@ impl Config {
     pub fn resolved(&self) -> Config {
         let mut c = self.clone();
         let p = &mut c.problem;
-        for key in sph_setups::Problem::keys(&p.kind).unwrap_or_default() {
+        for key in Problem::keys(&p.kind).unwrap_or_default() {
             if let Some(value) = key.default_value() {
                 p.keys.entry(key.name).or_insert(value);
             }
@@ -887,12 +899,8 @@ impl Config {
             ));
         }
         finite_positive("problem.resolution", p.resolution)?;
-        let Some(keys) = sph_setups::Problem::keys(&p.kind) else {
-            return Err(invalid(
-                "problem.kind",
-                format!("{:?}", p.kind),
-                format!("must be one of {}", sph_setups::Problem::KINDS.join(", ")),
-            ));
+        let Some(keys) = Problem::keys(&p.kind) else {
+            return Err(problem_error(Problem::unknown(&p.kind)));
         };
         for given in p.keys.keys() {
             if !keys.iter().any(|k| k.name == given) {
@@ -918,47 +926,10 @@ impl Config {
                 ));
             }
         }
-        if let Some(l) = &p.lattice {
-            let (valid, requirement) = match sph_setups::glass::lattice_only(&p.kind) {
-                _ if p.kind == "shock_tube" => (
-                    l == GLASS || l.parse::<sph_setups::TubeLattice>().is_ok(),
-                    "must be \"close-packed\", \"cubic\" or \"glass\"".to_owned(),
-                ),
-                Some(why) => (
-                    l == "cubic",
-                    format!(
-                        "must be \"cubic\" for {}: {why}, so no periodic glass fits",
-                        p.kind
-                    ),
-                ),
-                None => (
-                    l == "cubic" || l == GLASS,
-                    "must be \"cubic\" or \"glass\"".to_owned(),
-                ),
-            };
-            if !valid {
-                return Err(invalid("problem.lattice", format!("{l:?}"), requirement));
-            }
-        }
-        // The problem reads its own keys: their types and ranges.
+        // The problem reads its own keys and its lattice: their types and
+        // ranges.
         if let Err(e) = self.problem() {
-            return Err(match e {
-                SetupError::Parameter {
-                    key,
-                    value,
-                    requirement,
-                } => ConfigError::Invalid {
-                    key,
-                    value,
-                    requirement,
-                },
-                SetupError::Invalid {
-                    key,
-                    value,
-                    requirement,
-                } => invalid(key, value, requirement),
-                other => invalid("problem", format!("{:?}", p.kind), other),
-            });
+            return Err(problem_error(e));
         }
         if !(self.eos.gamma.is_finite() && self.eos.gamma > 1.0) {
             return Err(invalid(

@@ -43,8 +43,8 @@
 //! everything the relaxation reads (its settings, `eta`, the mass, the
 //! box, the start points and the target density there).
 
-use crate::SetupError;
 use crate::uniform::uniform_pm1;
+use crate::{Definition, SetupError};
 use sph_core::{Domain, Particles, Vector};
 use sph_kernels::Kernel;
 use sph_neighbours::{NeighbourSearch, Search};
@@ -84,35 +84,19 @@ pub trait Arrange<const D: usize> {
     }
 }
 
-/// The problems (by `problem.kind`) that have only their lattice, and why:
-/// no periodic box to relax a glass in.
-const LATTICE_ONLY: &[(&str, &str)] = &[
-    (
-        "noh",
-        "its gas is a ball of particles with a free edge, not a periodic box",
-    ),
-    (
-        "hydrostatic_square",
-        "its ambient gas fills a periodic box with a square hole",
-    ),
-];
+/// The `problem.lattice` value of the glass start.
+pub const GLASS: &str = "glass";
 
-/// Why `problem` (a `problem.kind`) has no glass start, if it has none.
-pub fn lattice_only(problem: &str) -> Option<&'static str> {
-    LATTICE_ONLY
-        .iter()
-        .find(|(name, _)| *name == problem)
-        .map(|&(_, why)| why)
-}
-
-/// `Ok(())` if `place` keeps the lattice, else the error that `problem`
-/// ([`lattice_only`]) has no other start.
-pub(crate) fn only_lattice<const D: usize>(
+/// `Ok(())` if `place` keeps the lattice, else the error that `P` has no
+/// other start ([`Definition::NO_GLASS`]).
+pub(crate) fn only_lattice<P: Definition, const D: usize>(
     place: &impl Arrange<D>,
-    problem: &'static str,
 ) -> Result<(), SetupError> {
-    match lattice_only(problem) {
-        Some(why) if !place.is_lattice() => Err(SetupError::NoGlass { problem, why }),
+    match P::NO_GLASS {
+        Some(why) if !place.is_lattice() => Err(SetupError::NoGlass {
+            problem: P::KIND,
+            why,
+        }),
         _ => Ok(()),
     }
 }

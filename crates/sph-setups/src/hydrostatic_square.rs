@@ -142,6 +142,8 @@ impl HydrostaticSquare {
 impl Definition for HydrostaticSquare {
     const KIND: &'static str = "hydrostatic_square";
     const DIMENSIONS: &'static [usize] = &[2];
+    const NO_GLASS: Option<&'static str> =
+        Some("its ambient gas fills a periodic box with a square hole");
     const PROFILE: Profile = Profile::Tube;
     type Solution = HydrostaticSquareSolution;
     const KEYS: &'static [Key] = &[
@@ -302,7 +304,7 @@ impl Setup for HydrostaticSquare {
         _zeta: f64,
         place: &mut impl Arrange<D>,
     ) -> Result<InitialConditions<D>, SetupError> {
-        only_lattice(place, "hydrostatic_square")?;
+        only_lattice::<Self, D>(place)?;
         let layout = self.layout::<D>()?;
         let solution = self.solution(D)?;
         let dx = 1.0 / layout.n as f64;

@@ -260,6 +260,12 @@ pub trait Definition: Setup {
     const PROFILE: Profile;
     /// What [`exact_at`](Self::exact_at) is, for a plot's legend.
     const EXACT_LABEL: &'static str = "exact";
+    /// Its own arrangements, the values of `problem.lattice` besides
+    /// `"glass"` (the first is the default).
+    const LATTICES: &'static [&'static str] = &["cubic"];
+    /// Why it has no glass start, if it has none (`"glass"` is then
+    /// refused).
+    const NO_GLASS: Option<&'static str> = None;
     /// Its own keys of `[problem]`, besides `kind`, `dimension`,
     /// `resolution` and `lattice`, with their defaults.
     const KEYS: &'static [Key];
@@ -319,6 +325,29 @@ pub trait Definition: Setup {
     fn domain<const D: usize>(&self, eta: f64, zeta: f64) -> Result<Domain<D>, SetupError>;
 }
 
+/// `Ok(())` if `lattice` (`problem.lattice`, as given) is one of `P`'s
+/// arrangements or a glass it allows, else the error that says which are.
+fn lattice_of<P: Definition>(lattice: Option<&str>) -> Result<(), SetupError> {
+    let Some(l) = lattice else { return Ok(()) };
+    if P::LATTICES.contains(&l) || (l == glass::GLASS && P::NO_GLASS.is_none()) {
+        return Ok(());
+    }
+    let valid: Vec<String> = P::LATTICES.iter().map(|l| format!("{l:?}")).collect();
+    let requirement = match P::NO_GLASS {
+        Some(why) => format!(
+            "must be {} for {}: {why}, so no periodic glass fits",
+            valid.join(" or "),
+            P::KIND
+        ),
+        None => format!("must be {} or {:?}", valid.join(", "), glass::GLASS),
+    };
+    Err(SetupError::Parameter {
+        key: "problem.lattice".into(),
+        value: format!("{l:?}"),
+        requirement,
+    })
+}
+
 /// `Err(SetupError::Dimension)` unless `dimension` is one of `P`'s.
 fn defined_in<P: Definition>(dimension: usize) -> Result<(), SetupError> {
     if P::DIMENSIONS.contains(&dimension) {
@@ -362,8 +391,9 @@ macro_rules! problems {
             }
 
             /// The problem named `kind` from the run's settings and the
-            /// problem's keys as `given` ([`Definition::from_parameters`]);
-            /// `None` for no such problem.
+            /// problem's keys as `given` ([`Definition::from_parameters`]),
+            /// after its `problem.lattice`; [`Problem::unknown`] for no such
+            /// problem.
             pub fn from_parameters(
                 kind: &str,
                 resolution: f64,
@@ -371,12 +401,13 @@ macro_rules! problems {
                 t_end: f64,
                 lattice: Option<&str>,
                 given: &toml::Table,
-            ) -> Option<Result<Problem, SetupError>> {
+            ) -> Result<Problem, SetupError> {
                 $(if kind == $name::KIND {
+                    lattice_of::<$name>(lattice)?;
                     let p = Parameters::new::<$name>(resolution, gamma, t_end, lattice, given);
-                    return Some($name::from_parameters(&p).map(Problem::$name));
+                    return $name::from_parameters(&p).map(Problem::$name);
                 })+
-                None
+                Err(Problem::unknown(kind))
             }
 
             /// The problem in a plot's title ([`Definition::title`]).
@@ -397,6 +428,14 @@ macro_rules! problems {
             pub fn dimensions(&self) -> &'static [usize] {
                 match self {
                     $(Problem::$name(_) => $name::DIMENSIONS,)+
+                }
+            }
+
+            /// Its own arrangements and why it has no glass, if it has none
+            /// ([`Definition::LATTICES`], [`Definition::NO_GLASS`]).
+            pub fn lattices(&self) -> (&'static [&'static str], Option<&'static str>) {
+                match self {
+                    $(Problem::$name(_) => ($name::LATTICES, $name::NO_GLASS),)+
                 }
             }
 
@@ -528,6 +567,15 @@ problems! {
 }
 
 impl Problem {
+    /// The error for a `problem.kind` that names no problem.
+    pub fn unknown(kind: &str) -> SetupError {
+        SetupError::Parameter {
+            key: "problem.kind".into(),
+            value: format!("{kind:?}"),
+            requirement: format!("must be one of {}", Problem::KINDS.join(", ")),
+        }
+    }
+
     /// A solution of another problem passed in: a caller's error.
     fn mismatch(&self) -> ! {
         panic!("a {} problem with another problem's solution", self.kind())

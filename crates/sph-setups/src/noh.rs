@@ -160,6 +160,8 @@ impl Noh {
 
 impl Definition for Noh {
     const KIND: &'static str = "noh";
+    const NO_GLASS: Option<&'static str> =
+        Some("its gas is a ball of particles with a free edge, not a periodic box");
     const PROFILE: Profile = Profile::Radial;
     /// The dimension (the solution is in closed form).
     type Solution = usize;
@@ -284,7 +286,7 @@ impl Setup for Noh {
         zeta: f64,
         place: &mut impl Arrange<D>,
     ) -> Result<InitialConditions<D>, SetupError> {
-        only_lattice(place, "noh")?;
+        only_lattice::<Self, D>(place)?;
         let support = eta * zeta;
         let dx = 1.0 / self.resolution;
         let mass = self.density * dx.powi(D as i32);

@@ -273,7 +273,6 @@ mod tests {
                 .map(|k| (k.name.to_owned(), state.clone()))
                 .collect();
             let problem = Problem::from_parameters(kind, 32.0, 5.0 / 3.0, 0.1, None, &given)
-                .unwrap()
                 .unwrap_or_else(|e| panic!("{kind}: {e}"));
             assert_eq!(problem.kind(), kind);
             assert!(!problem.title().is_empty());
@@ -283,14 +282,32 @@ mod tests {
                 .filter_map(|k| Some((k.name.to_owned(), k.default_value()?)))
                 .chain(given.clone())
                 .collect();
-            let again = Problem::from_parameters(kind, 32.0, 5.0 / 3.0, 0.1, None, &written)
-                .unwrap()
-                .unwrap();
+            let again =
+                Problem::from_parameters(kind, 32.0, 5.0 / 3.0, 0.1, None, &written).unwrap();
             assert_eq!(again, problem, "{kind}");
+            // Its lattices and (unless it has none) the glass are taken; any
+            // other value is refused, naming the valid ones.
+            let build = |lattice| {
+                Problem::from_parameters(kind, 32.0, 5.0 / 3.0, 0.1, Some(lattice), &given)
+            };
+            let (lattices, no_glass) = problem.lattices();
+            for &lattice in lattices {
+                assert!(build(lattice).is_ok(), "{kind}: {lattice}");
+            }
+            let glass = build(crate::glass::GLASS);
+            assert_eq!(glass.is_ok(), no_glass.is_none(), "{kind}: {glass:?}");
+            let err = build("hexagonal").unwrap_err().to_string();
+            assert!(
+                err.contains("problem.lattice") && lattices.iter().all(|l| err.contains(l)),
+                "{kind}: {err}"
+            );
         }
         assert!(Problem::keys("vortex").is_none());
         assert!(
-            Problem::from_parameters("vortex", 32.0, 1.4, 0.1, None, &toml::Table::new()).is_none()
+            Problem::from_parameters("vortex", 32.0, 1.4, 0.1, None, &toml::Table::new())
+                .unwrap_err()
+                .to_string()
+                .contains("kelvin_helmholtz, uniform")
         );
     }
 }

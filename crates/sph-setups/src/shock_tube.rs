@@ -393,6 +393,8 @@ impl ShockTube {
 impl Definition for ShockTube {
     const KIND: &'static str = "shock_tube";
     const PROFILE: Profile = Profile::Tube;
+    /// [`TubeLattice`]'s names; close-packed by default.
+    const LATTICES: &'static [&'static str] = &["close-packed", "cubic"];
     type Solution = RiemannSolution;
     const KEYS: &'static [Key] = &[
         Key::new("left", KeyDefault::Required),
@@ -402,7 +404,7 @@ impl Definition for ShockTube {
 
     fn from_parameters(p: &Parameters) -> Result<Self, SetupError> {
         let lattice = match p.lattice {
-            None | Some("glass") => TubeLattice::default(),
+            None | Some(crate::glass::GLASS) => TubeLattice::default(),
             Some(name) => name.parse().map_err(|e: String| SetupError::Parameter {
                 key: "problem.lattice".into(),
                 value: format!("{name:?}"),
