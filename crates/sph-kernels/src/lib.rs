@@ -121,18 +121,30 @@ pub trait Kernel: Copy + Default + Send + Sync + core::fmt::Debug + 'static {
     }
 
     /// `W(r, h)` and `dW/dr` at separation `r >= 0` for smoothing length `h > 0`.
+    ///
+    /// Zero beyond the support by a select rather than a branch (in a pair
+    /// loop, whether `r` lies beyond one side's support is not predictable).
     #[inline(always)]
     fn evaluate<const D: usize>(&self, r: f64, h: f64) -> KernelValue {
-        let inv_h = 1.0 / h;
+        self.evaluate_inverse::<D>(r, 1.0 / h)
+    }
+
+    /// [`evaluate`](Self::evaluate) given `1/h` (computed as `1.0 / h`, the
+    /// same bits): for pair loops that keep each particle's inverse instead
+    /// of dividing once per pair.
+    #[inline(always)]
+    fn evaluate_inverse<const D: usize>(&self, r: f64, inv_h: f64) -> KernelValue {
         let q = r * inv_h;
-        if q >= Self::SUPPORT {
-            return KernelValue { w: 0.0, dw_dr: 0.0 };
-        }
         let norm = Self::normalisation::<D>() * inv_h_pow::<D>(inv_h);
         let (f, df) = Self::shape::<D>(q);
-        KernelValue {
+        let value = KernelValue {
             w: norm * f,
             dw_dr: norm * df * inv_h,
+        };
+        if q >= Self::SUPPORT {
+            KernelValue { w: 0.0, dw_dr: 0.0 }
+        } else {
+            value
         }
     }
 
@@ -150,11 +162,16 @@ pub trait Kernel: Copy + Default + Send + Sync + core::fmt::Debug + 'static {
     /// shape once per neighbour and applies the factors once per sum.
     #[inline(always)]
     fn density_terms<const D: usize>(q: f64) -> (f64, f64) {
-        if q >= Self::SUPPORT {
-            return (0.0, 0.0);
-        }
+        // Computed for every q and zeroed beyond the support by a select,
+        // not a branch, so that a density loop can put its candidates into
+        // vector lanes (the same bits).
         let (f, df) = Self::shape::<D>(q);
-        (f, D as f64 * f + q * df)
+        let terms = (f, D as f64 * f + q * df);
+        if q >= Self::SUPPORT {
+            (0.0, 0.0)
+        } else {
+            terms
+        }
     }
 
     /// `W(r, h)`.
@@ -167,6 +184,12 @@ pub trait Kernel: Copy + Default + Send + Sync + core::fmt::Debug + 'static {
     #[inline(always)]
     fn dw_dr<const D: usize>(&self, r: f64, h: f64) -> f64 {
         self.evaluate::<D>(r, h).dw_dr
+    }
+
+    /// `dW/dr` given `1/h` ([`evaluate_inverse`](Self::evaluate_inverse)).
+    #[inline(always)]
+    fn dw_dr_inverse<const D: usize>(&self, r: f64, inv_h: f64) -> f64 {
+        self.evaluate_inverse::<D>(r, inv_h).dw_dr
     }
 
     /// `dW/dh (r, h) = -(D W + r dW/dr) / h`, which follows from the scaling
