@@ -1,7 +1,7 @@
 //! The force pass, written once for every scheme.
 
 use crate::conduction::ConductionPair;
-use crate::gradients::Gradients;
+use crate::gradients::{Gradients, ParticleGradients};
 use crate::scheme::{PairGeometry, ParticleView, Scheme};
 use crate::viscosity::ViscosityPair;
 use crate::{Derived, Dissipation, distance_within};
@@ -66,7 +66,7 @@ struct Columns<'a, const D: usize, P> {
 }
 
 /// The density, pressure and velocity gradients, cut to the particle count.
-type GradientColumns<'a, const D: usize> = (&'a [Vector<D>], &'a [Vector<D>], &'a [[Vector<D>; D]]);
+type GradientColumns<'a, const D: usize> = &'a [ParticleGradients<D>];
 
 impl<'a, const D: usize, P: Copy + Send + Sync> Columns<'a, D, P> {
     /// Packs every particle's fields, with `prepare(i)` the scheme's factors
@@ -97,7 +97,7 @@ impl<'a, const D: usize, P: Copy + Send + Sync> Columns<'a, D, P> {
             .collect();
         Self {
             packed,
-            gradients: gradients.map(|g| (&g.density[..n], &g.pressure[..n], &g.velocity[..n])),
+            gradients: gradients.map(|g| &g.particles[..n]),
         }
     }
 
@@ -135,9 +135,9 @@ impl<'a, const D: usize, P: Copy + Send + Sync> Columns<'a, D, P> {
             sound_speed: q.sound_speed,
             smoothing_length: q.smoothing_length,
             omega: q.omega,
-            grad_density: self.gradients.map_or(Vector::ZERO, |g| g.0[k]),
-            grad_pressure: self.gradients.map_or(Vector::ZERO, |g| g.1[k]),
-            grad_velocity: self.gradients.map_or([Vector::ZERO; D], |g| g.2[k]),
+            grad_density: self.gradients.map_or(Vector::ZERO, |g| g[k].density),
+            grad_pressure: self.gradients.map_or(Vector::ZERO, |g| g[k].pressure),
+            grad_velocity: self.gradients.map_or([Vector::ZERO; D], |g| g[k].velocity),
             prepared: q.prepared,
         }
     }

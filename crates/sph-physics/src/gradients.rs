@@ -7,15 +7,24 @@ use sph_core::{Domain, Particles, Vector};
 use sph_kernels::Kernel;
 use sph_neighbours::NeighbourList;
 
-/// Per-particle gradients.
+/// One particle's gradients.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParticleGradients<const D: usize> {
+    /// `grad rho_i`.
+    pub density: Vector<D>,
+    /// `grad P_i`.
+    pub pressure: Vector<D>,
+    /// `grad v_i`: `velocity[a]` is the gradient of the component `v_a`.
+    pub velocity: [Vector<D>; D],
+}
+
+/// Per-particle gradients, one record per particle (by particle index): the
+/// force pass reads a neighbour's gradients as one record (120 bytes in 3D)
+/// instead of from three arrays.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Gradients<const D: usize> {
-    /// `grad rho_i`.
-    pub density: Vec<Vector<D>>,
-    /// `grad P_i`.
-    pub pressure: Vec<Vector<D>>,
-    /// `grad v_i`: `velocity[i][a]` is the gradient of the component `v_a`.
-    pub velocity: Vec<[Vector<D>; D]>,
+    /// The gradients of particle `i` at `particles[i]`.
+    pub particles: Vec<ParticleGradients<D>>,
 }
 
 /// The gradients by the difference form (lecture notes, "Anti-symmetric
@@ -37,7 +46,7 @@ pub fn gradient_pass<K: Kernel, const D: usize>(
     derived: &Derived,
     list: &NeighbourList,
 ) -> Gradients<D> {
-    let rows: Vec<(Vector<D>, Vector<D>, [Vector<D>; D])> = (0..p.len())
+    let particles = (0..p.len())
         .into_par_iter()
         .map(|i| {
             let mut g_rho = Vector::ZERO;
@@ -61,18 +70,12 @@ pub fn gradient_pass<K: Kernel, const D: usize>(
                 }
             }
             let norm = 1.0 / (derived.omega[i] * p.density[i]);
-            (g_rho * norm, g_p * norm, g_v.map(|g| g * norm))
+            ParticleGradients {
+                density: g_rho * norm,
+                pressure: g_p * norm,
+                velocity: g_v.map(|g| g * norm),
+            }
         })
         .collect();
-    let mut out = Gradients {
-        density: Vec::with_capacity(rows.len()),
-        pressure: Vec::with_capacity(rows.len()),
-        velocity: Vec::with_capacity(rows.len()),
-    };
-    for (r, pr, v) in rows {
-        out.density.push(r);
-        out.pressure.push(pr);
-        out.velocity.push(v);
-    }
-    out
+    Gradients { particles }
 }

@@ -35,7 +35,7 @@ pub use density::{
 };
 pub use dissipation::Dissipation;
 pub use force::{CflLength, ForceOutput, ForceScratch, force_pass};
-pub use gradients::{Gradients, gradient_pass};
+pub use gradients::{Gradients, ParticleGradients, gradient_pass};
 pub use scheme::{Scheme, SchemeKind, SchemeVisitor};
 
 /// Per-particle quantities that the density pass derives and the force pass
