@@ -92,9 +92,16 @@ pub struct ExactRiemann {
 }
 
 const MAX_ITERATIONS: usize = 100;
-/// Relative change of `p` at which Newton's iteration stops (Toro uses 1e-6;
-/// this is near round-off, as the iteration converges quadratically).
-const TOLERANCE: f64 = 1e-14;
+/// The relative step of Newton's iteration at which it stops, returning the
+/// iterate it has just stepped to. The aim is `p*` to about 1e-14 relative
+/// (Toro stops at 1e-6): the iteration converges quadratically
+/// (`e_{k+1} ~ K e_k^2`, `K = p f''/(2 f')` of order 1), so after a step of
+/// 1e-7 the new iterate is already within about 1e-14, and the step that
+/// would confirm it (a third of the solver's cost for the close states of
+/// most pairs, each rarefaction side a power) changes nothing that matters.
+/// The residual test below checks `f(p*) = 0` to 1e-12 of its terms over
+/// thirty thousand random problems; stopping at 1e-4 fails it.
+const STEP_TOLERANCE: f64 = 1e-7;
 
 impl ExactRiemann {
     /// A solver for adiabatic index `gamma > 1`.
@@ -171,20 +178,31 @@ impl ExactRiemann {
         }
         let p_min = left.p.min(right.p);
         let p_max = left.p.max(right.p);
-        // Toro's adaptive choice of the starting guess (section 9.5.1, with
+        // Toro's adaptive choice of the starting guess (section 9.5.2, with
         // his Q_user = 2): the primitive-variable guess (eq. 9.20) between
         // close pressures, which costs no power and is second-order
-        // accurate there; otherwise the two-rarefaction guess (eq. 4.46),
-        // exact when both waves are rarefactions, or the mean pressure
-        // when a side is cold. Newton's iteration then converges to the
-        // same root either way; only the number of iterations differs.
+        // accurate there; below both pressures the two-rarefaction guess
+        // (eq. 9.32), exact when both waves are rarefactions; otherwise the
+        // two-shock guess (eq. 9.42), which costs roots, not powers (the
+        // two-rarefaction guess took three powers for every approaching
+        // pair: a quarter of the solver's cost in a smooth flow, where
+        // nearly every pair falls outside the first case because its two
+        // pressures are nearly equal). Newton's iteration then converges to
+        // the same root either way; only the number of iterations differs.
         let p_pv = 0.5 * (left.p + right.p) - 0.125 * du * (left.rho + right.rho) * (c_l + c_r);
         let z = (g - 1.0) / (2.0 * g);
         let mut p = if p_min > 0.0 && p_max < 2.0 * p_min && p_min <= p_pv && p_pv <= p_max {
             p_pv
-        } else if left.p > 0.0 && right.p > 0.0 {
+        } else if p_pv < p_min && p_min > 0.0 {
             ((c_l + c_r - 0.5 * (g - 1.0) * du) / (c_l / left.p.powf(z) + c_r / right.p.powf(z)))
                 .powf(1.0 / z)
+        } else if p_pv > 0.0 {
+            // g_K(p) = sqrt(A_K / (p + B_K)) at the linearised guess.
+            let g_k = |s: &PrimitiveState| {
+                (2.0 / ((g + 1.0) * s.rho) / (p_pv + (g - 1.0) / (g + 1.0) * s.p)).sqrt()
+            };
+            let (g_l, g_r) = (g_k(&left), g_k(&right));
+            (g_l * left.p + g_r * right.p - du) / (g_l + g_r)
         } else {
             0.5 * (left.p + right.p)
         };
@@ -200,10 +218,10 @@ impl ExactRiemann {
                 next = 0.5 * p;
             }
             let change = 2.0 * (next - p).abs() / (next + p);
-            if change < TOLERANCE {
+            if change < STEP_TOLERANCE {
                 // `f_K(p*)` from the last evaluation, moved to `p*` along
-                // its tangent: the step is below 1e-14 relative, so the
-                // neglected `f'' dp^2 / 2` is far below round-off. Where
+                // its tangent: the step is below 1e-7 relative, so the
+                // neglected `f'' dp^2 / 2` is about 1e-14 relative. Where
                 // `f'` is infinite (a vanishing pressure ratio near vacuum)
                 // the move is not finite: `f_K(p*)` is evaluated instead.
                 let dp = next - p;
@@ -478,6 +496,44 @@ mod tests {
             };
             digits(s.p_star, p);
             digits(s.u_star, u);
+        }
+    }
+
+    /// The star pressure is a root of `f_L(p) + f_R(p) + u_R - u_L` to
+    /// 1e-12 of the scale of its terms, over random problems: close states
+    /// (most of a simulation's pairs), strong shocks and rarefactions, and
+    /// pressure ratios up to 1e8 (the stopping rule returns after a step of
+    /// 1e-7 relative, expecting quadratic convergence to have done the rest).
+    #[test]
+    fn the_star_pressure_is_a_root_to_round_off() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for gamma in [1.4, 5.0 / 3.0, 1.1] {
+            let solver = ExactRiemann::new(gamma).unwrap();
+            for _ in 0..10_000 {
+                let spread: f64 = [1e-3, 0.3, 8.0][rng.random_range(0..3)];
+                let state = |rng: &mut rand_chacha::ChaCha8Rng| {
+                    PrimitiveState::new(
+                        10f64.powf(rng.random_range(-spread..spread).min(4.0)),
+                        rng.random_range(-1.0..1.0) * spread.min(2.0),
+                        10f64.powf(rng.random_range(-spread..spread)),
+                    )
+                };
+                let (l, r) = (state(&mut rng), state(&mut rng));
+                let Ok(s) = solver.solve(l, r) else {
+                    continue;
+                };
+                let c = |s: &PrimitiveState| (gamma * s.p / s.rho).sqrt();
+                let (f_l, _) = solver.pressure_function(s.p_star, &l, c(&l));
+                let (f_r, _) = solver.pressure_function(s.p_star, &r, c(&r));
+                let residual = f_l + f_r + (r.u - l.u);
+                let scale = f_l.abs() + f_r.abs() + (r.u - l.u).abs() + c(&l) + c(&r);
+                assert!(
+                    residual.abs() <= 1e-12 * scale,
+                    "{l:?} {r:?}: p* {} leaves {residual:e} of {scale:e}",
+                    s.p_star
+                );
+            }
         }
     }
 
