@@ -36,7 +36,7 @@ pub struct ForceOutput {
 }
 
 /// One particle's fields that the pair interaction reads, packed together
-/// (96 bytes in 3D for `sph`): a neighbour's state is then one or two cache
+/// (104 bytes in 3D for `sph`): a neighbour's state is then one or two cache
 /// lines, where the particles' columns put it on a dozen (each a stream of
 /// its own for every run of neighbours in a row).
 #[derive(Clone, Copy, Debug)]
