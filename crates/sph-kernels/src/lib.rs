@@ -126,14 +126,7 @@ pub trait Kernel: Copy + Default + Send + Sync + core::fmt::Debug + 'static {
     /// loop, whether `r` lies beyond one side's support is not predictable).
     #[inline(always)]
     fn evaluate<const D: usize>(&self, r: f64, h: f64) -> KernelValue {
-        self.evaluate_inverse::<D>(r, 1.0 / h)
-    }
-
-    /// [`evaluate`](Self::evaluate) given `1/h` (computed as `1.0 / h`, the
-    /// same bits): for pair loops that keep each particle's inverse instead
-    /// of dividing once per pair.
-    #[inline(always)]
-    fn evaluate_inverse<const D: usize>(&self, r: f64, inv_h: f64) -> KernelValue {
+        let inv_h = 1.0 / h;
         let q = r * inv_h;
         let norm = Self::normalisation::<D>() * inv_h_pow::<D>(inv_h);
         let (f, df) = Self::shape::<D>(q);
@@ -184,12 +177,6 @@ pub trait Kernel: Copy + Default + Send + Sync + core::fmt::Debug + 'static {
     #[inline(always)]
     fn dw_dr<const D: usize>(&self, r: f64, h: f64) -> f64 {
         self.evaluate::<D>(r, h).dw_dr
-    }
-
-    /// `dW/dr` given `1/h` ([`evaluate_inverse`](Self::evaluate_inverse)).
-    #[inline(always)]
-    fn dw_dr_inverse<const D: usize>(&self, r: f64, inv_h: f64) -> f64 {
-        self.evaluate_inverse::<D>(r, inv_h).dw_dr
     }
 
     /// `dW/dh (r, h) = -(D W + r dW/dr) / h`, which follows from the scaling

@@ -4,42 +4,12 @@ use crate::search::CHUNK;
 use core::ops::Range;
 use rayon::prelude::*;
 use sph_core::{Domain, Vector};
-use std::sync::{Mutex, OnceLock};
+use std::sync::OnceLock;
 
 /// Chunks of rows computed at once in [`NeighbourList::from_rows`]: enough
 /// work items to keep the threads busy, few enough rows to be a small
 /// part of the lists (64 x 512 particles).
 const CHUNKS_PER_BATCH: usize = 64;
-
-/// The chunks' row buffers, kept from one batch and one build of the lists
-/// to the next (at most a batch's worth, about 64 x 512 rows). Allocated
-/// afresh for every chunk, each buffer's pages were mapped and zeroed
-/// anew: the kernel's page initialisation took about a quarter of the
-/// lists' time (`perf`, `uniform` 40^3, `sph`, one thread;
-/// docs/performance.md). The buffers are cleared before use, so what they
-/// held never reaches a list.
-static ROW_BUFFERS: Mutex<Vec<Vec<u32>>> = Mutex::new(Vec::new());
-
-/// A cleared row buffer, from [`ROW_BUFFERS`] if one is there.
-fn row_buffer() -> Vec<u32> {
-    let mut buffer = ROW_BUFFERS
-        .lock()
-        .ok()
-        .and_then(|mut pool| pool.pop())
-        .unwrap_or_default();
-    buffer.clear();
-    buffer
-}
-
-/// Returns a row buffer to [`ROW_BUFFERS`], unless it already holds a
-/// batch's worth.
-fn return_row_buffer(buffer: Vec<u32>) {
-    if let Ok(mut pool) = ROW_BUFFERS.lock()
-        && pool.len() < CHUNKS_PER_BATCH
-    {
-        pool.push(buffer);
-    }
-}
 
 /// Neighbour lists of `n` particles in compressed sparse rows: the neighbours
 /// of `i` are `indices[offsets[i]..offsets[i + 1]]`, sorted ascending, never
@@ -109,7 +79,7 @@ impl NeighbourList {
                 .map(|c| {
                     let range = c * CHUNK..((c + 1) * CHUNK).min(n);
                     let mut counts = Vec::with_capacity(range.len());
-                    let mut rows = row_buffer();
+                    let mut rows = Vec::new();
                     for i in range {
                         let start = rows.len();
                         row(i, &mut rows);
@@ -129,7 +99,6 @@ impl NeighbourList {
                     offsets.push(offsets[offsets.len() - 1] + c);
                 }
                 indices.extend_from_slice(&rows);
-                return_row_buffer(rows);
             }
         }
         Self {

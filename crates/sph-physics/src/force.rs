@@ -35,88 +35,51 @@ pub struct ForceOutput {
     pub density_rate: Vec<f64>,
 }
 
-/// One particle's fields that the pair interaction reads, packed together
-/// (104 bytes in 3D for `sph`): a neighbour's state is then one or two cache
-/// lines, where the particles' columns put it on a dozen (each a stream of
-/// its own for every run of neighbours in a row).
-#[derive(Clone, Copy, Debug)]
-struct Packed<const D: usize, P> {
-    velocity: Vector<D>,
-    mass: f64,
-    density: f64,
-    pressure: f64,
-    internal_energy: f64,
-    sound_speed: f64,
-    smoothing_length: f64,
-    /// `1/h` (`1.0 / h`, so the kernel gives the bits it gives from `h`).
-    inverse_h: f64,
-    omega: f64,
-    /// The viscosity's strength `s_i` ([`Dissipation::viscosity_strengths`]).
-    strength: f64,
-    prepared: P,
-}
-
-/// What the pair interaction reads of every particle: the packed fields and,
-/// for the schemes that need them, the density, pressure and velocity
-/// gradients (cut to the particle count, so that one test of a neighbour's
-/// index covers every field).
+/// The per-particle arrays that the pair interaction reads, each cut to the
+/// number of particles and tested once against a neighbour's index, which
+/// lets the compiler drop the per-field bounds checks where it sees the
+/// equal lengths (the loop had about a dozen compares and branches per pair;
+/// with the root skipped beyond the support the force pass took 13% less
+/// time, docs/performance.md).
 struct Columns<'a, const D: usize, P> {
-    packed: Vec<Packed<D, P>>,
+    n: usize,
+    velocity: &'a [Vector<D>],
+    mass: &'a [f64],
+    density: &'a [f64],
+    pressure: &'a [f64],
+    internal_energy: &'a [f64],
+    sound_speed: &'a [f64],
+    smoothing_length: &'a [f64],
+    omega: &'a [f64],
     gradients: Option<GradientColumns<'a, D>>,
+    prepared: &'a [P],
 }
 
-/// The density, pressure and velocity gradients, cut to the particle count.
+/// The density, pressure and velocity gradients (one record per particle),
+/// cut like [`Columns`].
 type GradientColumns<'a, const D: usize> = &'a [ParticleGradients<D>];
 
-impl<'a, const D: usize, P: Copy + Send + Sync> Columns<'a, D, P> {
-    /// Packs every particle's fields, with `prepare(i)` the scheme's factors
-    /// and `strength` the viscosity's.
+impl<'a, const D: usize, P: Copy> Columns<'a, D, P> {
     fn new(
-        p: &Particles<D>,
-        derived: &Derived,
+        p: &'a Particles<D>,
+        derived: &'a Derived,
         gradients: Option<&'a Gradients<D>>,
-        strength: &[f64],
-        prepare: impl Fn(usize) -> P + Sync,
+        prepared: &'a [P],
     ) -> Self {
         let n = p.len();
-        let packed = (0..n)
-            .into_par_iter()
-            .map(|i| Packed {
-                velocity: p.velocity[i],
-                mass: p.mass[i],
-                density: p.density[i],
-                pressure: p.pressure[i],
-                internal_energy: p.internal_energy[i],
-                sound_speed: p.sound_speed[i],
-                smoothing_length: p.smoothing_length[i],
-                inverse_h: 1.0 / p.smoothing_length[i],
-                omega: derived.omega[i],
-                strength: strength[i],
-                prepared: prepare(i),
-            })
-            .collect();
         Self {
-            packed,
+            n,
+            velocity: &p.velocity[..n],
+            mass: &p.mass[..n],
+            density: &p.density[..n],
+            pressure: &p.pressure[..n],
+            internal_energy: &p.internal_energy[..n],
+            sound_speed: &p.sound_speed[..n],
+            smoothing_length: &p.smoothing_length[..n],
+            omega: &derived.omega[..n],
             gradients: gradients.map(|g| &g.particles[..n]),
+            prepared: &prepared[..n],
         }
-    }
-
-    /// The smoothing length of particle `k`.
-    #[inline(always)]
-    fn smoothing_length(&self, k: usize) -> f64 {
-        self.packed[k].smoothing_length
-    }
-
-    /// `1/h` of particle `k`.
-    #[inline(always)]
-    fn inverse_h(&self, k: usize) -> f64 {
-        self.packed[k].inverse_h
-    }
-
-    /// The viscosity's strength of particle `k`.
-    #[inline(always)]
-    fn strength(&self, k: usize) -> f64 {
-        self.packed[k].strength
     }
 
     /// The state of particle `k` as the pair interaction reads it. Always
@@ -125,20 +88,20 @@ impl<'a, const D: usize, P: Copy + Send + Sync> Columns<'a, D, P> {
     /// about a fifth of the pass).
     #[inline(always)]
     fn view(&self, k: usize) -> ParticleView<D, P> {
-        let q = self.packed[k];
+        assert!(k < self.n, "neighbour index {k} out of range");
         ParticleView {
-            velocity: q.velocity,
-            mass: q.mass,
-            density: q.density,
-            pressure: q.pressure,
-            internal_energy: q.internal_energy,
-            sound_speed: q.sound_speed,
-            smoothing_length: q.smoothing_length,
-            omega: q.omega,
+            velocity: self.velocity[k],
+            mass: self.mass[k],
+            density: self.density[k],
+            pressure: self.pressure[k],
+            internal_energy: self.internal_energy[k],
+            sound_speed: self.sound_speed[k],
+            smoothing_length: self.smoothing_length[k],
+            omega: self.omega[k],
             grad_density: self.gradients.map_or(Vector::ZERO, |g| g[k].density),
             grad_pressure: self.gradients.map_or(Vector::ZERO, |g| g[k].pressure),
             grad_velocity: self.gradients.map_or([Vector::ZERO; D], |g| g[k].velocity),
-            prepared: q.prepared,
+            prepared: self.prepared[k],
         }
     }
 }
@@ -185,10 +148,11 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
         Dissipation::NONE
     };
     let strength = dissipation.viscosity_strengths(p, derived);
-    let columns = Columns::new(p, derived, gradients, &strength, |i| {
-        scheme.prepare_force(i, p, derived)
-    });
-    drop(strength);
+    let prepared: Vec<S::Prepared> = (0..p.len())
+        .into_par_iter()
+        .map(|i| scheme.prepare_force(i, p, derived))
+        .collect();
+    let columns = Columns::new(p, derived, gradients, &prepared);
     let support = K::SUPPORT;
     // The kernel-gradient correction, if the density pass computed it: each
     // side's gradient is multiplied by its own C, so that the pair terms
@@ -216,8 +180,8 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
             dx,
             r,
             dv: vi.velocity - vj.velocity,
-            grad_w_i: corrected(i, unit * kernel.dw_dr_inverse::<D>(r, columns.inverse_h(i))),
-            grad_w_j: corrected(j, unit * kernel.dw_dr_inverse::<D>(r, columns.inverse_h(j))),
+            grad_w_i: corrected(i, unit * kernel.dw_dr::<D>(r, vi.smoothing_length)),
+            grad_w_j: corrected(j, unit * kernel.dw_dr::<D>(r, vj.smoothing_length)),
         }
     };
     // Schemes that share a pair's work: computed once, from the side of the
@@ -228,7 +192,7 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
                 list,
                 |i, j, dx: Vector<D>| {
                     let reach =
-                        support * columns.smoothing_length(i).max(columns.smoothing_length(j));
+                        support * columns.smoothing_length[i].max(columns.smoothing_length[j]);
                     let Some(r) = distance_within(dx.norm_squared(), reach) else {
                         return S::Shared::default();
                     };
@@ -251,7 +215,7 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
         let mut cfl = vi.smoothing_length / vi.sound_speed;
         let mut density_rate = 0.0;
         for (t, (j, dx)) in list.separations(i, domain, &p.position).enumerate() {
-            let reach = support * vi.smoothing_length.max(columns.smoothing_length(j));
+            let reach = support * vi.smoothing_length.max(columns.smoothing_length[j]);
             let Some(r) = distance_within(dx.norm_squared(), reach) else {
                 continue;
             };
@@ -276,7 +240,7 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
                 rho: [vi.density, vj.density],
                 c: [vi.sound_speed, vj.sound_speed],
                 h: [vi.smoothing_length, vj.smoothing_length],
-                strength: [columns.strength(i), columns.strength(j)],
+                strength: [strength[i], strength[j]],
             });
             let pair_shared = match &shared {
                 Some(store) => match store.get(list, i, t, j) {
