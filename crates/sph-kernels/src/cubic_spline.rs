@@ -29,15 +29,13 @@ impl Kernel for CubicSpline {
         per_dimension::<D>([2.0 / 3.0, 10.0 / (7.0 * PI), 1.0 / PI])
     }
 
-    /// Both pieces computed and one selected, with no branch: the pair and
-    /// density loops then take no mispredicted jump where `q` crosses 1,
-    /// and the density sums can go into vector lanes (the same bits as a
-    /// branch).
     #[inline(always)]
     fn shape<const D: usize>(q: f64) -> (f64, f64) {
-        let inner = (1.0 - 1.5 * q * q + 0.75 * q * q * q, q * (-3.0 + 2.25 * q));
-        let t = 2.0 - q;
-        let outer = (0.25 * pow(t, 3), -0.75 * t * t);
-        if q < 1.0 { inner } else { outer }
+        if q < 1.0 {
+            (1.0 - 1.5 * q * q + 0.75 * q * q * q, q * (-3.0 + 2.25 * q))
+        } else {
+            let t = 2.0 - q;
+            (0.25 * pow(t, 3), -0.75 * t * t)
+        }
     }
 }

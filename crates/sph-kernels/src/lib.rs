@@ -121,23 +121,18 @@ pub trait Kernel: Copy + Default + Send + Sync + core::fmt::Debug + 'static {
     }
 
     /// `W(r, h)` and `dW/dr` at separation `r >= 0` for smoothing length `h > 0`.
-    ///
-    /// Zero beyond the support by a select rather than a branch (in a pair
-    /// loop, whether `r` lies beyond one side's support is not predictable).
     #[inline(always)]
     fn evaluate<const D: usize>(&self, r: f64, h: f64) -> KernelValue {
         let inv_h = 1.0 / h;
         let q = r * inv_h;
+        if q >= Self::SUPPORT {
+            return KernelValue { w: 0.0, dw_dr: 0.0 };
+        }
         let norm = Self::normalisation::<D>() * inv_h_pow::<D>(inv_h);
         let (f, df) = Self::shape::<D>(q);
-        let value = KernelValue {
+        KernelValue {
             w: norm * f,
             dw_dr: norm * df * inv_h,
-        };
-        if q >= Self::SUPPORT {
-            KernelValue { w: 0.0, dw_dr: 0.0 }
-        } else {
-            value
         }
     }
 
@@ -155,16 +150,11 @@ pub trait Kernel: Copy + Default + Send + Sync + core::fmt::Debug + 'static {
     /// shape once per neighbour and applies the factors once per sum.
     #[inline(always)]
     fn density_terms<const D: usize>(q: f64) -> (f64, f64) {
-        // Computed for every q and zeroed beyond the support by a select,
-        // not a branch, so that a density loop can put its candidates into
-        // vector lanes (the same bits).
-        let (f, df) = Self::shape::<D>(q);
-        let terms = (f, D as f64 * f + q * df);
         if q >= Self::SUPPORT {
-            (0.0, 0.0)
-        } else {
-            terms
+            return (0.0, 0.0);
         }
+        let (f, df) = Self::shape::<D>(q);
+        (f, D as f64 * f + q * df)
     }
 
     /// `W(r, h)`.

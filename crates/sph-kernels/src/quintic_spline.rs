@@ -25,17 +25,21 @@ impl Kernel for QuinticSpline {
         per_dimension::<D>([1.0 / 120.0, 7.0 / (478.0 * PI), 1.0 / (120.0 * PI)])
     }
 
-    /// With no branch: each `(k - q)` is replaced by 0 beyond `q = k`, where
-    /// its terms then add exactly 0 (the same bits as skipping them), so
-    /// that the loops take no mispredicted jumps and the density sums can
-    /// go into vector lanes.
     #[inline(always)]
     fn shape<const D: usize>(q: f64) -> (f64, f64) {
         let t3 = 3.0 - q;
-        let t2 = if q < 2.0 { 2.0 - q } else { 0.0 };
-        let t1 = if q < 1.0 { 1.0 - q } else { 0.0 };
-        let f = pow(t3, 5) - 6.0 * pow(t2, 5) + 15.0 * pow(t1, 5);
-        let df = -5.0 * pow(t3, 4) + 30.0 * pow(t2, 4) - 75.0 * pow(t1, 4);
+        let mut f = pow(t3, 5);
+        let mut df = -5.0 * pow(t3, 4);
+        if q < 2.0 {
+            let t2 = 2.0 - q;
+            f -= 6.0 * pow(t2, 5);
+            df += 30.0 * pow(t2, 4);
+        }
+        if q < 1.0 {
+            let t1 = 1.0 - q;
+            f += 15.0 * pow(t1, 5);
+            df -= 75.0 * pow(t1, 4);
+        }
         (f, df)
     }
 }
