@@ -12,7 +12,8 @@
 //! A_K = 2 / ((gamma + 1) rho_K),   B_K = (gamma - 1) / (gamma + 1) p_K,
 //! ```
 //!
-//! found by Newton-Raphson from the two-rarefaction guess (Toro eq. 4.46),
+//! found by Newton-Raphson from Toro's adaptive guess (the linearised, the
+//! two-rarefaction or the two-shock value: eqs. 9.20, 4.46, 4.47),
 //! and `u* = (u_L + u_R)/2 + (f_R(p*) - f_L(p*))/2` (eq. 4.9).
 
 /// A primitive state: density, velocity along the normal, pressure.
@@ -178,12 +179,12 @@ impl ExactRiemann {
         }
         let p_min = left.p.min(right.p);
         let p_max = left.p.max(right.p);
-        // Toro's adaptive choice of the starting guess (section 9.5.2, with
+        // Toro's adaptive choice of the starting guess (section 9.5.1, with
         // his Q_user = 2): the primitive-variable guess (eq. 9.20) between
         // close pressures, which costs no power and is second-order
         // accurate there; below both pressures the two-rarefaction guess
-        // (eq. 9.32), exact when both waves are rarefactions; otherwise the
-        // two-shock guess (eq. 9.42), which costs roots, not powers (the
+        // (eq. 4.46), exact when both waves are rarefactions; otherwise the
+        // two-shock guess (eq. 4.47), which costs roots, not powers (the
         // two-rarefaction guess took three powers for every approaching
         // pair: a quarter of the solver's cost in a smooth flow, where
         // nearly every pair falls outside the first case because its two
