@@ -34,8 +34,9 @@ pub enum ConfigError {
 }
 
 /// A problem's refusal of its keys ([`Config::problem`]) as the error of
-/// the key it names.
-fn problem_error(e: SetupError) -> ConfigError {
+/// the key it names (an error that names none is given against `problem`,
+/// with the kind as its value, as before the problems read their own keys).
+fn problem_error(kind: &str, e: SetupError) -> ConfigError {
     match e {
         SetupError::Parameter {
             key,
@@ -51,7 +52,7 @@ fn problem_error(e: SetupError) -> ConfigError {
             value,
             requirement,
         } => invalid(key, value, requirement),
-        other => invalid("problem", "(given)", other),
+        other => invalid("problem", format!("{kind:?}"), other),
     }
 }
 
@@ -900,7 +901,7 @@ impl Config {
         }
         finite_positive("problem.resolution", p.resolution)?;
         let Some(keys) = Problem::keys(&p.kind) else {
-            return Err(problem_error(Problem::unknown(&p.kind)));
+            return Err(problem_error(&p.kind, Problem::unknown(&p.kind)));
         };
         for given in p.keys.keys() {
             if !keys.iter().any(|k| k.name == given) {
@@ -929,7 +930,7 @@ impl Config {
         // The problem reads its own keys and its lattice: their types and
         // ranges.
         if let Err(e) = self.problem() {
-            return Err(problem_error(e));
+            return Err(problem_error(&p.kind, e));
         }
         if !(self.eos.gamma.is_finite() && self.eos.gamma > 1.0) {
             return Err(invalid(
