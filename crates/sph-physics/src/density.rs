@@ -171,6 +171,19 @@ pub struct DensityStats {
     pub max_iterations: usize,
 }
 
+/// Where the solve of one particle stands in [`density_pass`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Status {
+    /// To be solved in this round.
+    Pending,
+    /// Solved.
+    Done,
+    /// The root lies beyond the listed neighbours.
+    NeedsLarger,
+    /// The iteration failed.
+    Failed,
+}
+
 enum Solve {
     Done {
         h: f64,
@@ -227,90 +240,113 @@ pub fn density_pass<K: Kernel, S: NeighbourSearch<D>, const D: usize>(
         .fold(f64::INFINITY, f64::min)
         * 0.5;
     let support = K::SUPPORT;
-    let mut guess: Vec<f64> = particles.smoothing_length.clone();
-    let mut pending: Vec<usize> = (0..n).collect();
+    // Per particle, through the rounds: the guess for `h`, replaced by the
+    // solution once found (and by the next guess where the list fell
+    // short), the density found, and where its solve stands. Written in
+    // place by the parallel solve: 17 bytes per particle (an array of
+    // results per round, the pending indices and the radii of the given
+    // lists were 96).
+    let mut h_new: Vec<f64> = particles.smoothing_length.clone();
+    let mut rho_new: Vec<f64> = vec![0.0; n];
+    let mut status = vec![Status::Pending; n];
+    let mut pending = n;
     let mut stats = DensityStats::default();
-    let mut results: Vec<(f64, f64, f64)> = vec![(0.0, 0.0, 1.0); n];
     let mut list = NeighbourList::default();
-    while !pending.is_empty() {
+    let mut searched: Vec<f64> = Vec::new();
+    while pending > 0 {
         stats.searches += 1;
         if stats.searches > 30 {
-            let i = pending[0];
+            let i = status
+                .iter()
+                .position(|&s| s == Status::Pending)
+                .unwrap_or(0);
             return Err(DensityError::NoConvergence {
                 id: particles.id[i],
-                h: guess[i],
+                h: h_new[i],
             });
         }
         let given = candidates.filter(|_| stats.searches == 1);
-
-        let radii: Vec<f64> = match given {
-            Some((_, covered)) => covered.iter().map(|&r| r.min(half_period)).collect(),
-            None => {
-                stats.searches_made += 1;
-                let radii: Vec<f64> = guess
-                    .iter()
-                    .map(|&h| (support * h * (1.0 + parameters.search_margin)).min(half_period))
-                    .collect();
-                list = search.gather(domain, &particles.position, &radii)?;
-                radii
-            }
+        if given.is_none() {
+            stats.searches_made += 1;
+            // The particles already solved are searched at their solved
+            // `h`, so that the last lists cover every particle's `h` (the
+            // passes after the solve read them).
+            searched = h_new
+                .iter()
+                .map(|&h| (support * h * (1.0 + parameters.search_margin)).min(half_period))
+                .collect();
+            list = search.gather(domain, &particles.position, &searched)?;
+        }
+        // The radius that the lists of this round cover around `i`.
+        let radius = |i: usize| match given {
+            Some((_, covered)) => covered[i].min(half_period),
+            None => searched[i],
         };
         let p = &*particles;
         let current: &NeighbourList = given.map_or(&list, |(l, _)| l);
-        let solved: Vec<(usize, Solve)> = pending
-            .par_iter()
-            .map_init(Candidates::default, |pairs, &i| {
-                (
-                    i,
-                    solve_one::<K, D>(
-                        domain,
-                        p,
-                        current,
-                        i,
-                        radii[i] / support,
-                        guess[i],
-                        parameters,
-                        pairs,
-                    ),
-                )
-            })
-            .collect();
-        pending.clear();
-        for (i, s) in solved {
-            match s {
-                Solve::Done {
-                    h,
-                    rho,
-                    omega,
-                    iterations,
-                } => {
-                    results[i] = (h, rho, omega);
-                    stats.max_iterations = stats.max_iterations.max(iterations);
-                }
-                Solve::NeedsLarger(h) => {
-                    if given.is_none() && radii[i] >= half_period {
+        let iterations = h_new
+            .par_iter_mut()
+            .zip(rho_new.par_iter_mut())
+            .zip(derived.omega.par_iter_mut())
+            .zip(status.par_iter_mut())
+            .enumerate()
+            .filter(|(_, (_, status))| **status == Status::Pending)
+            .map_init(
+                Candidates::default,
+                |pairs, (i, (((h, rho), omega), status))| {
+                    let h_max = radius(i) / support;
+                    match solve_one::<K, D>(domain, p, current, i, h_max, *h, parameters, pairs) {
+                        Solve::Done {
+                            h: solved,
+                            rho: density,
+                            omega: factor,
+                            iterations,
+                        } => {
+                            (*h, *rho, *omega, *status) = (solved, density, factor, Status::Done);
+                            iterations
+                        }
+                        Solve::NeedsLarger(larger) => {
+                            (*h, *status) = (larger, Status::NeedsLarger);
+                            0
+                        }
+                        Solve::Failed(last) => {
+                            (*h, *status) = (last, Status::Failed);
+                            0
+                        }
+                    }
+                },
+            )
+            .max()
+            .unwrap_or(0);
+        stats.max_iterations = stats.max_iterations.max(iterations);
+        // In index order, as the errors were always reported.
+        pending = 0;
+        for (i, s) in status.iter_mut().enumerate() {
+            match *s {
+                Status::NeedsLarger => {
+                    if given.is_none() && radius(i) >= half_period {
                         // The search already covers half the box.
                         return Err(DensityError::SupportTooLarge {
                             id: particles.id[i],
                         });
                     }
-                    guess[i] = h;
-                    pending.push(i);
+                    *s = Status::Pending;
+                    pending += 1;
                 }
-                Solve::Failed(h) => {
+                Status::Failed => {
                     return Err(DensityError::NoConvergence {
                         id: particles.id[i],
-                        h,
+                        h: h_new[i],
                     });
                 }
+                Status::Pending | Status::Done => {}
             }
         }
     }
-    for (i, (h, rho, omega)) in results.into_iter().enumerate() {
-        particles.smoothing_length[i] = h;
-        particles.density[i] = rho;
-        derived.omega[i] = omega;
-    }
+    drop(status);
+    drop(searched);
+    particles.smoothing_length = h_new;
+    particles.density = rho_new;
     // The last lists used cover every particle's h: the given ones if no
     // search was needed, else the last search (made with every solved h).
     let last: &NeighbourList = match candidates {
@@ -533,9 +569,15 @@ fn energy_density<K: Kernel, const D: usize>(
     list: &NeighbourList,
     h_follows_density: bool,
 ) {
-    let out: Vec<(f64, f64)> = (0..p.len())
-        .into_par_iter()
-        .map(|i| {
+    let n = p.len();
+    derived.energy_density.resize(n, 0.0);
+    derived.energy_density_dh.resize(n, 0.0);
+    derived
+        .energy_density
+        .par_iter_mut()
+        .zip(derived.energy_density_dh.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (q_i, dq_i))| {
             let h = p.smoothing_length[i];
             let x_i = p.mass[i] * p.internal_energy[i];
             let mut q = x_i * kernel.w::<D>(0.0, h);
@@ -548,10 +590,8 @@ fn energy_density<K: Kernel, const D: usize>(
                 q += x_j * kernel.w::<D>(r, h);
                 dq += x_j * kernel.dw_dh::<D>(r, h);
             }
-            (q, if h_follows_density { dq } else { 0.0 })
-        })
-        .collect();
-    (derived.energy_density, derived.energy_density_dh) = out.into_iter().unzip();
+            (*q_i, *dq_i) = (q, if h_follows_density { dq } else { 0.0 });
+        });
 }
 
 /// `div v_i`, `|curl v_i|` and the norm of the shear from the velocity
@@ -696,9 +736,25 @@ fn velocity_gradients<K: Kernel, const D: usize>(
     derived: &mut Derived,
     list: &NeighbourList,
 ) {
-    let out: Vec<(f64, f64, f64)> = (0..p.len())
-        .into_par_iter()
-        .map(|i| {
+    let n = p.len();
+    let Derived {
+        omega,
+        div_v,
+        curl_v,
+        shear_v,
+        ..
+    } = derived;
+    div_v.resize(n, 0.0);
+    curl_v.resize(n, 0.0);
+    shear_v.resize(n, 0.0);
+    // Written in place (an array of the results was 24 bytes per particle
+    // beside the lists).
+    div_v
+        .par_iter_mut()
+        .zip(curl_v.par_iter_mut())
+        .zip(shear_v.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, ((div, curl), shear))| {
             let mut gradient = [[0.0; D]; D];
             for (j, dx, r, dw) in kernel_slopes(kernel, domain, p, list, i) {
                 let grad_w: Vector<D> = dx * (dw / r);
@@ -709,7 +765,7 @@ fn velocity_gradients<K: Kernel, const D: usize>(
                     }
                 }
             }
-            let norm = 1.0 / (derived.omega[i] * p.density[i]);
+            let norm = 1.0 / (omega[i] * p.density[i]);
             let divergence = (0..D).map(|a| gradient[a][a]).sum::<f64>() * norm;
             let mut curl2 = 0.0;
             for a in 0..D {
@@ -727,15 +783,8 @@ fn velocity_gradients<K: Kernel, const D: usize>(
                     shear2 += s * s;
                 }
             }
-            (divergence, curl2.sqrt() * norm, shear2.sqrt())
-        })
-        .collect();
-    derived.shear_v.resize(p.len(), 0.0);
-    for (i, (div, curl, shear)) in out.into_iter().enumerate() {
-        derived.div_v[i] = div;
-        derived.curl_v[i] = curl;
-        derived.shear_v[i] = shear;
-    }
+            (*div, *curl, *shear) = (divergence, curl2.sqrt() * norm, shear2.sqrt());
+        });
 }
 
 #[cfg(test)]
