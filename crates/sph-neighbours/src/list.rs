@@ -11,31 +11,78 @@ use std::sync::OnceLock;
 /// part of the lists (64 x 512 particles).
 const CHUNKS_PER_BATCH: usize = 64;
 
+/// A row whose neighbours all lie within this span of its smallest one is
+/// stored as 16-bit offsets from that one ([`NeighbourList`]).
+const NARROW_SPAN: u32 = 1 << 16;
+
+/// The base that marks a row stored as whole 32-bit indices.
+const WIDE: u32 = u32::MAX;
+
 /// Neighbour lists of `n` particles in compressed sparse rows: the neighbours
-/// of `i` are `indices[offsets[i]..offsets[i + 1]]`, sorted ascending, never
+/// of `i` ([`NeighbourList::neighbours`]), sorted ascending, never
 /// containing `i` itself.
+///
+/// Each row is stored in 16-bit units, `units[offsets[i]..offsets[i + 1]]`,
+/// in one of two ways. A *narrow* row, whose neighbours all lie within
+/// 2^16 of its smallest one, `base[i]`, holds one unit per neighbour, its
+/// offset from the base. Along the space-filling curve that the particles
+/// are ordered by, nearly every row is narrow (96% of the rows of a
+/// 3D lattice of 10^6 particles, 91% at 10^5), so the lists take about
+/// 2 bytes per entry instead of 4 (docs/performance.md). A *wide* row
+/// (`base[i]` is `u32::MAX`) holds each index whole, as two units, low
+/// half first.
 ///
 /// A pass reads them sequentially; the separations are recomputed from the
 /// current positions ([`NeighbourList::separations`]).
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
     offsets: Vec<usize>,
-    indices: Vec<u32>,
+    base: Vec<u32>,
+    units: Vec<u16>,
+    /// The number of entries (directed pairs).
+    total: usize,
     /// Where each pair of symmetric lists is stored ([`PairIndex`]),
     /// computed at its first use and kept with the lists, so that the
     /// passes between two rebuilds share it.
     pairs: OnceLock<Option<PairIndex>>,
 }
 
-/// Lists are equal when their rows are ([`NeighbourList::pair_index`] is
-/// derived from them).
+/// Lists are equal when their rows are (each row has one encoding, and
+/// [`NeighbourList::pair_index`] is derived from the rows).
 impl PartialEq for NeighbourList {
     fn eq(&self, other: &Self) -> bool {
-        self.offsets == other.offsets && self.indices == other.indices
+        self.offsets == other.offsets && self.base == other.base && self.units == other.units
     }
 }
 
 impl Eq for NeighbourList {}
+
+/// The rows of one chunk of particles, encoded ([`encode_row`]).
+struct Chunk {
+    /// Each row's number of units.
+    lengths: Vec<usize>,
+    /// Each row's base.
+    base: Vec<u32>,
+    units: Vec<u16>,
+    /// The number of entries.
+    entries: usize,
+}
+
+/// Appends the sorted row `row` to `units` in its encoding and returns its
+/// base ([`NeighbourList`]).
+fn encode_row(row: &[u32], units: &mut Vec<u16>) -> u32 {
+    match (row.first(), row.last()) {
+        (Some(&first), Some(&last)) if first != WIDE && last - first < NARROW_SPAN => {
+            units.extend(row.iter().map(|&j| (j - first) as u16));
+            first
+        }
+        (None, _) | (_, None) => 0,
+        _ => {
+            units.extend(row.iter().flat_map(|&j| [j as u16, (j >> 16) as u16]));
+            WIDE
+        }
+    }
+}
 
 impl NeighbourList {
     /// Builds lists by running `row(i, &mut out)` for every particle in
@@ -60,10 +107,10 @@ impl NeighbourList {
     /// As [`from_rows`](Self::from_rows), for a `row` that appends the
     /// neighbours of `i` already sorted and unique.
     ///
-    /// The rows are computed in parallel in fixed chunks of [`CHUNK`]
-    /// particles, [`CHUNKS_PER_BATCH`] chunks at a time, and each batch is
-    /// appended to the one array and dropped before the next: the rows
-    /// never exist twice in full (the chunks and the joined array were
+    /// The rows are computed and encoded in parallel in fixed chunks of
+    /// [`CHUNK`] particles, [`CHUNKS_PER_BATCH`] chunks at a time, and each
+    /// batch is appended to the one array and dropped before the next: the
+    /// rows never exist twice in full (the chunks and the joined array were
     /// about 600 bytes per particle together at 77 neighbours). The array's
     /// capacity is reserved from the first batch's mean row with a margin;
     /// pages reserved but never written cost no memory.
@@ -71,39 +118,52 @@ impl NeighbourList {
         let chunks = n.div_ceil(CHUNK);
         let mut offsets = Vec::with_capacity(n + 1);
         offsets.push(0usize);
-        let mut indices: Vec<u32> = Vec::new();
+        let mut base = Vec::with_capacity(n);
+        let mut units: Vec<u16> = Vec::new();
+        let mut total = 0;
         for first in (0..chunks).step_by(CHUNKS_PER_BATCH) {
-            let batch: Vec<(Vec<usize>, Vec<u32>)> = (first
-                ..(first + CHUNKS_PER_BATCH).min(chunks))
+            let batch: Vec<Chunk> = (first..(first + CHUNKS_PER_BATCH).min(chunks))
                 .into_par_iter()
                 .map(|c| {
                     let range = c * CHUNK..((c + 1) * CHUNK).min(n);
-                    let mut counts = Vec::with_capacity(range.len());
-                    let mut rows = Vec::new();
+                    let mut chunk = Chunk {
+                        lengths: Vec::with_capacity(range.len()),
+                        base: Vec::with_capacity(range.len()),
+                        units: Vec::new(),
+                        entries: 0,
+                    };
+                    let mut row_buffer = Vec::new();
                     for i in range {
-                        let start = rows.len();
-                        row(i, &mut rows);
-                        counts.push(rows.len() - start);
+                        row_buffer.clear();
+                        row(i, &mut row_buffer);
+                        let start = chunk.units.len();
+                        chunk.base.push(encode_row(&row_buffer, &mut chunk.units));
+                        chunk.lengths.push(chunk.units.len() - start);
+                        chunk.entries += row_buffer.len();
                     }
-                    (counts, rows)
+                    chunk
                 })
                 .collect();
             if first == 0 {
-                let rows: usize = batch.iter().map(|(counts, _)| counts.len()).sum();
-                let entries: usize = batch.iter().map(|(_, idx)| idx.len()).sum();
-                let mean = entries as f64 / rows.max(1) as f64;
-                indices.reserve((1.25 * mean * n as f64) as usize + 1024);
+                let rows: usize = batch.iter().map(|c| c.lengths.len()).sum();
+                let used: usize = batch.iter().map(|c| c.units.len()).sum();
+                let mean = used as f64 / rows.max(1) as f64;
+                units.reserve((1.25 * mean * n as f64) as usize + 1024);
             }
-            for (counts, rows) in batch {
-                for c in counts {
-                    offsets.push(offsets[offsets.len() - 1] + c);
+            for chunk in batch {
+                for length in chunk.lengths {
+                    offsets.push(offsets[offsets.len() - 1] + length);
                 }
-                indices.extend_from_slice(&rows);
+                base.extend_from_slice(&chunk.base);
+                units.extend_from_slice(&chunk.units);
+                total += chunk.entries;
             }
         }
         Self {
             offsets,
-            indices,
+            base,
+            units,
+            total,
             pairs: OnceLock::new(),
         }
     }
@@ -123,26 +183,43 @@ impl NeighbourList {
     /// Total number of (directed) pairs `(i, j)`.
     #[inline]
     pub fn total(&self) -> usize {
-        self.indices.len()
+        self.total
     }
 
-    /// The neighbours of `i`, sorted ascending.
+    /// The neighbours of `i`, in ascending order.
     #[inline]
-    pub fn neighbours(&self, i: usize) -> &[u32] {
-        &self.indices[self.offsets[i]..self.offsets[i + 1]]
+    pub fn neighbours(&self, i: usize) -> Row<'_> {
+        self.neighbours_from(i, 0)
+    }
+
+    /// The neighbours of `i` from its `start`-th on (`start <= count(i)`).
+    #[inline]
+    pub fn neighbours_from(&self, i: usize, start: usize) -> Row<'_> {
+        let base = self.base[i];
+        let skip = if base == WIDE { 2 * start } else { start };
+        Row {
+            base,
+            units: self.units[self.offsets[i] + skip..self.offsets[i + 1]].iter(),
+        }
     }
 
     /// The number of neighbours of `i`.
     #[inline]
     pub fn count(&self, i: usize) -> usize {
-        self.offsets[i + 1] - self.offsets[i]
+        let units = self.offsets[i + 1] - self.offsets[i];
+        if self.base[i] == WIDE {
+            units / 2
+        } else {
+            units
+        }
     }
 
-    /// The row offsets (`len() + 1` entries) and the concatenated indices, for
-    /// code that walks the arrays itself.
-    #[inline]
-    pub fn as_csr(&self) -> (&[usize], &[u32]) {
-        (&self.offsets, &self.indices)
+    /// The bytes the rows take (offsets, bases and entries), for the
+    /// memory accounting of docs/performance.md.
+    pub fn bytes(&self) -> usize {
+        self.offsets.len() * size_of::<usize>()
+            + self.base.len() * size_of::<u32>()
+            + self.units.len() * size_of::<u16>()
     }
 
     /// The neighbours of `i` with their minimum-image separations
@@ -155,7 +232,7 @@ impl NeighbourList {
         positions: &'a [Vector<D>],
     ) -> Separations<'a, D> {
         Separations {
-            neighbours: self.neighbours(i).iter(),
+            neighbours: self.neighbours(i),
             x_i: positions[i],
             domain,
             positions,
@@ -167,70 +244,38 @@ impl NeighbourList {
     /// gather lists (`r < R_i`) it gives the symmetric lists
     /// (`r < max(R_i, R_j)`).
     ///
-    /// Written straight into one array: the merged rows are counted first
-    /// (a merge of two sorted rows costs little next to the search), then
-    /// filled in parallel, so that besides these lists only their transpose
-    /// and the result exist at once (one list fewer than building the rows
-    /// in pieces and joining them).
+    /// The merged rows are appended batch by batch
+    /// ([`from_sorted_rows`](Self::from_sorted_rows)), so that besides these
+    /// lists only their transpose and the result exist at once.
     pub fn symmetrised(&self) -> NeighbourList {
         let n = self.len();
         // Transpose by counting sort; walking i in order keeps each transposed
         // row sorted.
         let mut t_offsets = vec![0usize; n + 1];
-        for &j in &self.indices {
-            t_offsets[j as usize + 1] += 1;
+        for i in 0..n {
+            for j in self.neighbours(i) {
+                t_offsets[j as usize + 1] += 1;
+            }
         }
         for k in 0..n {
             t_offsets[k + 1] += t_offsets[k];
         }
         let mut fill = t_offsets.clone();
-        let mut t_indices = vec![0u32; self.indices.len()];
+        let mut t_indices = vec![0u32; self.total];
         for i in 0..n {
-            for &j in self.neighbours(i) {
+            for j in self.neighbours(i) {
                 t_indices[fill[j as usize]] = i as u32;
                 fill[j as usize] += 1;
             }
         }
         drop(fill);
-        // The two sorted rows of i, whose merge is its row of the result.
-        let rows = |i: usize| {
-            (
+        NeighbourList::from_sorted_rows(n, |i, out| {
+            merge_sorted(
                 self.neighbours(i),
-                &t_indices[t_offsets[i]..t_offsets[i + 1]],
-            )
-        };
-        let counts: Vec<usize> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                let (a, b) = rows(i);
-                let mut count = 0;
-                merge_sorted(a, b, |_| count += 1);
-                count
-            })
-            .collect();
-        let mut offsets = Vec::with_capacity(n + 1);
-        offsets.push(0);
-        for c in counts {
-            offsets.push(offsets[offsets.len() - 1] + c);
-        }
-        let mut indices = vec![0u32; offsets[n]];
-        row_blocks(&offsets, &mut indices, CHUNK)
-            .into_par_iter()
-            .for_each(|(range, block)| {
-                let mut k = 0;
-                for i in range {
-                    let (a, b) = rows(i);
-                    merge_sorted(a, b, |j| {
-                        block[k] = j;
-                        k += 1;
-                    });
-                }
-            });
-        NeighbourList {
-            offsets,
-            indices,
-            pairs: OnceLock::new(),
-        }
+                t_indices[t_offsets[i]..t_offsets[i + 1]].iter().copied(),
+                |j| out.push(j),
+            );
+        })
     }
 
     /// Where each pair of these lists is stored in an array of one value
@@ -255,6 +300,9 @@ pub struct PairIndex {
     /// For each row, the number of its first pair (the pairs above the
     /// diagonal of the rows before it); one more entry, the total.
     offsets: Vec<usize>,
+    /// For each row, where its entries below the diagonal start in
+    /// `lower`.
+    lower_offsets: Vec<usize>,
     /// For the entries below the diagonal, row by row, the number of the
     /// same pair.
     lower: Vec<u32>,
@@ -265,29 +313,41 @@ impl PairIndex {
         let n = list.len();
         let upper_start: Vec<u32> = (0..n)
             .into_par_iter()
-            .map(|i| list.neighbours(i).partition_point(|&j| (j as usize) <= i) as u32)
+            .map(|i| {
+                list.neighbours(i)
+                    .take_while(|&j| (j as usize) <= i)
+                    .count() as u32
+            })
             .collect();
         let mut offsets = Vec::with_capacity(n + 1);
-        let mut total = 0usize;
+        let mut lower_offsets = Vec::with_capacity(n + 1);
+        let (mut total, mut below) = (0usize, 0usize);
         for i in 0..n {
             offsets.push(total);
+            lower_offsets.push(below);
             total += list.count(i) - upper_start[i] as usize;
+            below += upper_start[i] as usize;
         }
         offsets.push(total);
+        lower_offsets.push(below);
         u32::try_from(total).ok()?;
+        if below != total {
+            return None;
+        }
         // Walking the rows in order, the pair (i, j) with j > i is the next
         // entry below the diagonal of row j (row j lists its lower
         // neighbours in increasing order).
-        let lower_offset = |i: usize| list.offsets[i] - offsets[i];
-        let mut lower = vec![u32::MAX; list.total() - total];
-        let mut fill: Vec<usize> = (0..n).map(lower_offset).collect();
+        let mut lower = vec![u32::MAX; below];
+        let mut fill: Vec<usize> = lower_offsets[..n].to_vec();
         for i in 0..n {
-            let row = list.neighbours(i);
-            for (t, &j) in row[upper_start[i] as usize..].iter().enumerate() {
+            let row = list.neighbours_from(i, upper_start[i] as usize);
+            for (t, j) in row.enumerate() {
                 let j = j as usize;
                 let slot = fill[j];
-                let at = slot - lower_offset(j);
-                if at >= upper_start[j] as usize || list.neighbours(j)[at] as usize != i {
+                let at = slot - lower_offsets[j];
+                if at >= upper_start[j] as usize
+                    || list.neighbours_from(j, at).next() != Some(i as u32)
+                {
                     return None;
                 }
                 lower[slot] = (offsets[i] + t) as u32;
@@ -297,6 +357,7 @@ impl PairIndex {
         Some(Self {
             upper_start,
             offsets,
+            lower_offsets,
             lower,
         })
     }
@@ -319,19 +380,19 @@ impl PairIndex {
 
     /// The neighbours of `i` above it, whose pairs row `i` stores.
     #[inline]
-    pub fn upper<'a>(&self, list: &'a NeighbourList, i: usize) -> &'a [u32] {
-        &list.neighbours(i)[self.upper_start[i] as usize..]
+    pub fn upper<'a>(&self, list: &'a NeighbourList, i: usize) -> Row<'a> {
+        list.neighbours_from(i, self.upper_start[i] as usize)
     }
 
     /// The number of the pair of row `i`'s entry `t` (neighbour `j`), and
     /// whether it is stored from `j`'s side (`j < i`).
     #[inline(always)]
-    pub fn get(&self, list: &NeighbourList, i: usize, t: usize, j: usize) -> (usize, bool) {
+    pub fn get(&self, i: usize, t: usize, j: usize) -> (usize, bool) {
         if j > i {
             let start = self.upper_start[i] as usize;
             return (self.offsets[i] + t - start, false);
         }
-        let k = self.lower[list.offsets[i] - self.offsets[i] + t];
+        let k = self.lower[self.lower_offsets[i] + t];
         (k as usize, true)
     }
 }
@@ -360,24 +421,61 @@ pub fn row_blocks<'a, T>(
 /// Calls `out` with each entry of the union of two sorted rows without
 /// duplicates, in increasing order (an entry in both rows once).
 #[inline]
-fn merge_sorted(mut a: &[u32], mut b: &[u32], mut out: impl FnMut(u32)) {
-    while let (Some(&x), Some(&y)) = (a.first(), b.first()) {
+fn merge_sorted(
+    a: impl Iterator<Item = u32>,
+    b: impl Iterator<Item = u32>,
+    mut out: impl FnMut(u32),
+) {
+    let (mut a, mut b) = (a.peekable(), b.peekable());
+    while let (Some(&x), Some(&y)) = (a.peek(), b.peek()) {
         out(x.min(y));
         if x <= y {
-            a = &a[1..];
+            a.next();
         }
         if y <= x {
-            b = &b[1..];
+            b.next();
         }
     }
-    a.iter().chain(b).for_each(|&j| out(j));
+    a.chain(b).for_each(out);
 }
+
+/// The neighbours of one particle in ascending order, decoded from its row
+/// ([`NeighbourList::neighbours`]).
+#[derive(Clone, Debug)]
+pub struct Row<'a> {
+    base: u32,
+    units: core::slice::Iter<'a, u16>,
+}
+
+impl Iterator for Row<'_> {
+    type Item = u32;
+
+    #[inline]
+    fn next(&mut self) -> Option<u32> {
+        let low = u32::from(*self.units.next()?);
+        if self.base == WIDE {
+            let high = u32::from(*self.units.next()?);
+            Some(low | high << 16)
+        } else {
+            Some(self.base + low)
+        }
+    }
+
+    #[inline]
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let units = self.units.len();
+        let count = if self.base == WIDE { units / 2 } else { units };
+        (count, Some(count))
+    }
+}
+
+impl ExactSizeIterator for Row<'_> {}
 
 /// The neighbours of one particle with their separations `x_i - x_j`
 /// (minimum image), from [`NeighbourList::separations`].
 #[derive(Clone, Debug)]
 pub struct Separations<'a, const D: usize> {
-    neighbours: core::slice::Iter<'a, u32>,
+    neighbours: Row<'a>,
     x_i: Vector<D>,
     domain: &'a Domain<D>,
     positions: &'a [Vector<D>],
@@ -388,7 +486,7 @@ impl<const D: usize> Iterator for Separations<'_, D> {
 
     #[inline]
     fn next(&mut self) -> Option<Self::Item> {
-        let j = *self.neighbours.next()? as usize;
+        let j = self.neighbours.next()? as usize;
         Some((j, self.domain.separation(self.x_i, self.positions[j])))
     }
 
@@ -399,3 +497,105 @@ impl<const D: usize> Iterator for Separations<'_, D> {
 }
 
 impl<const D: usize> ExactSizeIterator for Separations<'_, D> {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Particles on a ring of `N` (each the neighbour of the next), and the
+    /// first `FAR` of them also paired with the one `SPAN` places on: the
+    /// rows at the ends of the ring and those of the far pairs span more
+    /// than 2^16 indices (wide), the others less (narrow).
+    const N: usize = 70_000;
+    const FAR: usize = 4_000;
+    const SPAN: usize = 66_000;
+
+    fn forward(i: usize) -> Vec<u32> {
+        let mut row = vec![((i + 1) % N) as u32];
+        if i < FAR {
+            row.push((i + SPAN) as u32);
+        }
+        row.sort_unstable();
+        row
+    }
+
+    fn both_ways(i: usize) -> Vec<u32> {
+        let mut row = forward(i);
+        row.push(((i + N - 1) % N) as u32);
+        if (SPAN..SPAN + FAR).contains(&i) {
+            row.push((i - SPAN) as u32);
+        }
+        row.sort_unstable();
+        row
+    }
+
+    #[test]
+    fn wide_and_narrow_rows_give_back_what_was_stored() {
+        let list = NeighbourList::from_sorted_rows(N, |i, out| out.extend(both_ways(i)));
+        assert_eq!(list.len(), N);
+        let mut total = 0;
+        for i in 0..N {
+            let row = both_ways(i);
+            assert_eq!(list.neighbours(i).collect::<Vec<_>>(), row, "row {i}");
+            assert_eq!(list.neighbours(i).len(), row.len());
+            assert_eq!(list.count(i), row.len());
+            for start in 0..=row.len() {
+                assert_eq!(
+                    list.neighbours_from(i, start).collect::<Vec<_>>(),
+                    row[start..]
+                );
+            }
+            total += row.len();
+        }
+        assert_eq!(list.total(), total);
+        let wide = list.base.iter().filter(|&&b| b == WIDE).count();
+        // Both sides of each far pair (which include the ring's ends, rows
+        // 0 and N - 1).
+        assert_eq!(wide, 2 * FAR);
+        assert_eq!(
+            list.bytes(),
+            8 * (N + 1) + 4 * N + 2 * list.units.len(),
+            "offsets, bases and units"
+        );
+        // 1 unit per entry in the narrow rows, 2 in the wide.
+        let narrow_entries: usize = (0..N)
+            .filter(|&i| list.base[i] != WIDE)
+            .map(|i| list.count(i))
+            .sum();
+        assert_eq!(
+            list.units.len(),
+            narrow_entries + 2 * (total - narrow_entries)
+        );
+    }
+
+    #[test]
+    fn the_union_with_the_transpose_and_its_pair_index_read_across_wide_rows() {
+        let gather = NeighbourList::from_sorted_rows(N, |i, out| out.extend(forward(i)));
+        assert!(
+            gather.pair_index().is_none(),
+            "gather lists are not symmetric"
+        );
+        let symmetric = gather.symmetrised();
+        let expected = NeighbourList::from_sorted_rows(N, |i, out| out.extend(both_ways(i)));
+        assert_eq!(symmetric, expected);
+        let index = symmetric.pair_index().expect("symmetric lists are indexed");
+        assert_eq!(index.len(), symmetric.total() / 2);
+        let mut seen = vec![None; index.len()];
+        for i in 0..N {
+            for (t, j) in symmetric.neighbours(i).enumerate() {
+                let j = j as usize;
+                let (k, mirrored) = index.get(i, t, j);
+                assert_eq!(mirrored, j < i);
+                let pair = (i.min(j), i.max(j));
+                assert_eq!(*seen[k].get_or_insert(pair), pair, "pair number {k}");
+            }
+            let upper: Vec<u32> = index.upper(&symmetric, i).collect();
+            assert!(upper.iter().all(|&j| j as usize > i));
+            assert_eq!(
+                upper.len(),
+                both_ways(i).iter().filter(|&&j| j as usize > i).count()
+            );
+        }
+        assert!(seen.iter().all(Option::is_some));
+    }
+}

@@ -222,11 +222,12 @@ impl<const D: usize> VerletLists<D> {
         // The inflated radii must also respect the half-period limit; if the
         // skin pushes a radius past it, the skin is clipped there.
         let inflated = clip_to_half_period(domain, radii, inflated);
-        // The old lists go before the new ones are built, so that the two
-        // never exist at once (until the build succeeds the lists are
-        // empty and marked as never built).
+        // The old lists, positions and radii go before the new ones are
+        // built, so that the two never exist at once (until the build
+        // succeeds the lists are empty and marked as never built).
         self.list = NeighbourList::default();
-        self.built_positions.clear();
+        self.built_positions = Vec::new();
+        self.built_radii = Vec::new();
         self.list = search.build(self.kind, domain, positions, &inflated)?;
         self.built_positions = positions.to_vec();
         self.built_radii = inflated;

@@ -77,8 +77,7 @@ pub struct DensityParameters {
     /// ([`Derived::div_v`], [`Derived::curl_v`], [`Derived::shear_v`]),
     /// which only the Balsara factor and the viscosity switches read
     /// ([`crate::Dissipation::needs_velocity_gradients`]); without them
-    /// the pass skips a loop over the neighbours and leaves those fields
-    /// as they were.
+    /// the pass skips a loop over the neighbours and empties those fields.
     pub velocity_gradients: bool,
     /// Whether to compute the kernel-gradient correction
     /// ([`Derived::gradient_correction`]) that the force pass applies to
@@ -359,6 +358,12 @@ pub fn density_pass<K: Kernel, S: NeighbourSearch<D>, const D: usize>(
     );
     if parameters.velocity_gradients {
         velocity_gradients(kernel, domain, particles, derived, last);
+    } else {
+        // Nothing reads them then; released rather than kept stale (24
+        // bytes per particle in 3D).
+        derived.div_v = Vec::new();
+        derived.curl_v = Vec::new();
+        derived.shear_v = Vec::new();
     }
     if parameters.gradient_correction {
         derived.gradient_correction =

@@ -62,6 +62,11 @@ impl Dissipation {
             .switch
             .alpha_max()
             .map(|max| (p.extra.get(VISCOSITY_ALPHA).expect("declared"), max));
+        assert!(
+            !self.viscosity.uses_balsara() || derived.div_v.len() == p.len(),
+            "the Balsara factor needs the density pass's velocity gradients \
+             (DensityParameters::velocity_gradients)"
+        );
         (0..p.len())
             .map(|i| {
                 let mut s = if self.viscosity.uses_balsara() {

@@ -243,7 +243,7 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
                 strength: [strength[i], strength[j]],
             });
             let pair_shared = match &shared {
-                Some(store) => match store.get(list, i, t, j) {
+                Some(store) => match store.get(i, t, j) {
                     (value, true) => scheme.mirror_shared(value),
                     (value, false) => value,
                 },
@@ -330,7 +330,7 @@ impl<'a, T: Copy + Default + Send + Sync> SharedStore<'a, T> {
                 let mut k = 0;
                 for i in rows {
                     let x_i = positions[i];
-                    for &j in index.upper(list, i) {
+                    for j in index.upper(list, i) {
                         let j = j as usize;
                         block[k] = value(i, j, domain.separation(x_i, positions[j]));
                         k += 1;
@@ -346,8 +346,8 @@ impl<'a, T: Copy + Default + Send + Sync> SharedStore<'a, T> {
     /// The value of the pair of row `i`'s entry `t`, neighbour `j`, and
     /// whether it was stored from `j`'s side (`j < i`).
     #[inline(always)]
-    fn get(&self, list: &NeighbourList, i: usize, t: usize, j: usize) -> (T, bool) {
-        let (k, mirrored) = self.index.get(list, i, t, j);
+    fn get(&self, i: usize, t: usize, j: usize) -> (T, bool) {
+        let (k, mirrored) = self.index.get(i, t, j);
         (self.values[k], mirrored)
     }
 }
@@ -381,7 +381,7 @@ mod tests {
         let mut pairs = 0;
         for i in 0..list.len() {
             for (t, (j, dx)) in list.separations(i, &domain, &x).enumerate() {
-                let ((a, b, stored_dx), mirrored) = store.get(&list, i, t, j);
+                let ((a, b, stored_dx), mirrored) = store.get(i, t, j);
                 assert_eq!(mirrored, j < i);
                 assert_eq!((a, b), (i.min(j), i.max(j)));
                 // Stored from the lower index's side: x_a - x_b.

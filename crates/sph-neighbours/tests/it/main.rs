@@ -21,13 +21,13 @@ fn check_against_oracle<const D: usize>(
 ) {
     assert_eq!(list.len(), case.positions.len());
     for i in 0..list.len() {
-        let found = list.neighbours(i);
+        let found: Vec<u32> = list.neighbours(i).collect();
         assert!(
             found.windows(2).all(|w| w[0] < w[1]),
             "row {i} not sorted or has duplicates"
         );
         assert!(!found.contains(&(i as u32)), "row {i} contains itself");
-        oracle.check_row(i, kind, found);
+        oracle.check_row(i, kind, &found);
         // Separations: the list's minimum image against the oracle's shortest
         // image, to round-off.
         for (j, dx) in list.separations(i, &case.domain, &case.positions) {
@@ -145,7 +145,7 @@ fn particles_on_a_periodic_face_find_neighbours_across_it() {
     let list = KdTreeSearch
         .gather(&case.domain, &case.positions, &case.radii)
         .unwrap();
-    assert_eq!(list.neighbours(0), &[1, 2, 3]);
+    assert_eq!(list.neighbours(0).collect::<Vec<_>>(), [1, 2, 3]);
     let dx: Vec<_> = list.separations(0, &case.domain, &case.positions).collect();
     assert_eq!(dx[0].1, Vector([0.0, 0.0]));
     assert!((dx[1].1[0] - 0.001).abs() < 1e-12);
@@ -240,9 +240,9 @@ fn the_pair_index_numbers_each_pair_once_and_finds_it_from_both_sides() {
     // Numbered row by row: the pairs (i, j > i) in order.
     let mut number = vec![None; index.len()];
     for i in 0..list.len() {
-        for (t, &j) in list.neighbours(i).iter().enumerate() {
+        for (t, j) in list.neighbours(i).enumerate() {
             let j = j as usize;
-            let (k, mirrored) = index.get(&list, i, t, j);
+            let (k, mirrored) = index.get(i, t, j);
             assert_eq!(mirrored, j < i);
             let pair = (i.min(j), i.max(j));
             match number[k] {
@@ -253,7 +253,7 @@ fn the_pair_index_numbers_each_pair_once_and_finds_it_from_both_sides() {
     }
     let mut expected = Vec::new();
     for i in 0..list.len() {
-        expected.extend(index.upper(&list, i).iter().map(|&j| Some((i, j as usize))));
+        expected.extend(index.upper(&list, i).map(|j| Some((i, j as usize))));
     }
     assert_eq!(number, expected);
     // The index is derived, not part of the lists' value.

@@ -201,7 +201,7 @@ impl<'a, const D: usize> Oracle<'a, D> {
                     && self.shortest_image(i, j).norm() < self.radius(kind, i, j) * (1.0 - 1e-12)
                 {
                     assert!(
-                        list.neighbours(i).binary_search(&(j as u32)).is_ok(),
+                        list.neighbours(i).any(|k| k == j as u32),
                         "{kind:?}: neighbour {j} of {i} missing"
                     );
                 }
