@@ -11,34 +11,30 @@ use std::sync::OnceLock;
 /// part of the lists (64 x 512 particles).
 const CHUNKS_PER_BATCH: usize = 64;
 
-/// A row whose neighbours all lie within this span of its smallest one is
-/// stored as 16-bit offsets from that one ([`NeighbourList`]).
-const NARROW_SPAN: u32 = 1 << 16;
-
-/// The base that marks a row stored as whole 32-bit indices.
-const WIDE: u32 = u32::MAX;
+/// The byte that stands for "a whole index follows" in a row
+/// ([`NeighbourList`]); a gap is never 0, since rows hold no duplicates.
+const ESCAPE: u8 = 0;
 
 /// Neighbour lists of `n` particles in compressed sparse rows: the neighbours
 /// of `i` ([`NeighbourList::neighbours`]), sorted ascending, never
 /// containing `i` itself.
 ///
-/// Each row is stored in 16-bit units, `units[offsets[i]..offsets[i + 1]]`,
-/// in one of two ways. A *narrow* row, whose neighbours all lie within
-/// 2^16 of its smallest one, `base[i]`, holds one unit per neighbour, its
-/// offset from the base. Along the space-filling curve that the particles
-/// are ordered by, nearly every row is narrow (96% of the rows of a
-/// 3D lattice of 10^6 particles, 91% at 10^5), so the lists take about
-/// 2 bytes per entry instead of 4 (docs/performance.md). A *wide* row
-/// (`base[i]` is `u32::MAX`) holds each index whole, as two units, low
-/// half first.
+/// Row `i` is stored as bytes, `bytes[offsets[i]..offsets[i + 1]]`: each
+/// neighbour as its gap from the one before it, one byte, where that gap
+/// is below 256; otherwise (and for the row's first neighbour) the byte 0
+/// followed by the index whole, four bytes little-endian. Along the
+/// space-filling curve that the particles are ordered by, neighbours come
+/// in runs of nearby indices: on a 3D lattice of 10^6 particles 94% of the
+/// gaps are below 256, so the lists take about 1.3 bytes per entry instead
+/// of 4 (docs/performance.md). The rows are decoded in order as the passes
+/// read them ([`Row`]).
 ///
 /// A pass reads them sequentially; the separations are recomputed from the
 /// current positions ([`NeighbourList::separations`]).
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
     offsets: Vec<usize>,
-    base: Vec<u32>,
-    units: Vec<u16>,
+    bytes: Vec<u8>,
     /// The number of entries (directed pairs).
     total: usize,
     /// Where each pair of symmetric lists is stored ([`PairIndex`]),
@@ -51,7 +47,7 @@ pub struct NeighbourList {
 /// [`NeighbourList::pair_index`] is derived from the rows).
 impl PartialEq for NeighbourList {
     fn eq(&self, other: &Self) -> bool {
-        self.offsets == other.offsets && self.base == other.base && self.units == other.units
+        self.offsets == other.offsets && self.bytes == other.bytes
     }
 }
 
@@ -59,28 +55,25 @@ impl Eq for NeighbourList {}
 
 /// The rows of one chunk of particles, encoded ([`encode_row`]).
 struct Chunk {
-    /// Each row's number of units.
+    /// Each row's number of bytes.
     lengths: Vec<usize>,
-    /// Each row's base.
-    base: Vec<u32>,
-    units: Vec<u16>,
+    bytes: Vec<u8>,
     /// The number of entries.
     entries: usize,
 }
 
-/// Appends the sorted row `row` to `units` in its encoding and returns its
-/// base ([`NeighbourList`]).
-fn encode_row(row: &[u32], units: &mut Vec<u16>) -> u32 {
-    match (row.first(), row.last()) {
-        (Some(&first), Some(&last)) if first != WIDE && last - first < NARROW_SPAN => {
-            units.extend(row.iter().map(|&j| (j - first) as u16));
-            first
+/// Appends the sorted row `row` to `bytes` ([`NeighbourList`]).
+fn encode_row(row: &[u32], bytes: &mut Vec<u8>) {
+    let mut previous = None;
+    for &j in row {
+        match previous.map(|p: u32| j - p) {
+            Some(gap @ 1..=255) => bytes.push(gap as u8),
+            _ => {
+                bytes.push(ESCAPE);
+                bytes.extend_from_slice(&j.to_le_bytes());
+            }
         }
-        (None, _) | (_, None) => 0,
-        _ => {
-            units.extend(row.iter().flat_map(|&j| [j as u16, (j >> 16) as u16]));
-            WIDE
-        }
+        previous = Some(j);
     }
 }
 
@@ -118,8 +111,7 @@ impl NeighbourList {
         let chunks = n.div_ceil(CHUNK);
         let mut offsets = Vec::with_capacity(n + 1);
         offsets.push(0usize);
-        let mut base = Vec::with_capacity(n);
-        let mut units: Vec<u16> = Vec::new();
+        let mut bytes: Vec<u8> = Vec::new();
         let mut total = 0;
         for first in (0..chunks).step_by(CHUNKS_PER_BATCH) {
             let batch: Vec<Chunk> = (first..(first + CHUNKS_PER_BATCH).min(chunks))
@@ -128,17 +120,16 @@ impl NeighbourList {
                     let range = c * CHUNK..((c + 1) * CHUNK).min(n);
                     let mut chunk = Chunk {
                         lengths: Vec::with_capacity(range.len()),
-                        base: Vec::with_capacity(range.len()),
-                        units: Vec::new(),
+                        bytes: Vec::new(),
                         entries: 0,
                     };
                     let mut row_buffer = Vec::new();
                     for i in range {
                         row_buffer.clear();
                         row(i, &mut row_buffer);
-                        let start = chunk.units.len();
-                        chunk.base.push(encode_row(&row_buffer, &mut chunk.units));
-                        chunk.lengths.push(chunk.units.len() - start);
+                        let start = chunk.bytes.len();
+                        encode_row(&row_buffer, &mut chunk.bytes);
+                        chunk.lengths.push(chunk.bytes.len() - start);
                         chunk.entries += row_buffer.len();
                     }
                     chunk
@@ -146,23 +137,21 @@ impl NeighbourList {
                 .collect();
             if first == 0 {
                 let rows: usize = batch.iter().map(|c| c.lengths.len()).sum();
-                let used: usize = batch.iter().map(|c| c.units.len()).sum();
+                let used: usize = batch.iter().map(|c| c.bytes.len()).sum();
                 let mean = used as f64 / rows.max(1) as f64;
-                units.reserve((1.25 * mean * n as f64) as usize + 1024);
+                bytes.reserve((1.25 * mean * n as f64) as usize + 1024);
             }
             for chunk in batch {
                 for length in chunk.lengths {
                     offsets.push(offsets[offsets.len() - 1] + length);
                 }
-                base.extend_from_slice(&chunk.base);
-                units.extend_from_slice(&chunk.units);
+                bytes.extend_from_slice(&chunk.bytes);
                 total += chunk.entries;
             }
         }
         Self {
             offsets,
-            base,
-            units,
+            bytes,
             total,
             pairs: OnceLock::new(),
         }
@@ -192,34 +181,30 @@ impl NeighbourList {
         self.neighbours_from(i, 0)
     }
 
-    /// The neighbours of `i` from its `start`-th on (`start <= count(i)`).
+    /// The neighbours of `i` from its `start`-th on (the `start` before it
+    /// decoded and skipped).
     #[inline]
     pub fn neighbours_from(&self, i: usize, start: usize) -> Row<'_> {
-        let base = self.base[i];
-        let skip = if base == WIDE { 2 * start } else { start };
-        Row {
-            base,
-            units: self.units[self.offsets[i] + skip..self.offsets[i + 1]].iter(),
+        let mut row = Row {
+            bytes: self.bytes[self.offsets[i]..self.offsets[i + 1]].iter(),
+            previous: 0,
+        };
+        for _ in 0..start {
+            row.next();
         }
+        row
     }
 
-    /// The number of neighbours of `i`.
+    /// The number of neighbours of `i` (the row decoded).
     #[inline]
     pub fn count(&self, i: usize) -> usize {
-        let units = self.offsets[i + 1] - self.offsets[i];
-        if self.base[i] == WIDE {
-            units / 2
-        } else {
-            units
-        }
+        self.neighbours(i).count()
     }
 
-    /// The bytes the rows take (offsets, bases and entries), for the
-    /// memory accounting of docs/performance.md.
+    /// The bytes the rows take (offsets and entries), for the memory
+    /// accounting of docs/performance.md.
     pub fn bytes(&self) -> usize {
-        self.offsets.len() * size_of::<usize>()
-            + self.base.len() * size_of::<u32>()
-            + self.units.len() * size_of::<u16>()
+        self.offsets.len() * size_of::<usize>() + self.bytes.len()
     }
 
     /// The neighbours of `i` with their minimum-image separations
@@ -311,23 +296,30 @@ pub struct PairIndex {
 impl PairIndex {
     fn new(list: &NeighbourList) -> Option<Self> {
         let n = list.len();
-        let upper_start: Vec<u32> = (0..n)
+        // Each row's entries below the diagonal, and its count.
+        let split: Vec<(u32, u32)> = (0..n)
             .into_par_iter()
             .map(|i| {
-                list.neighbours(i)
-                    .take_while(|&j| (j as usize) <= i)
-                    .count() as u32
+                let (mut below, mut count) = (0u32, 0u32);
+                for j in list.neighbours(i) {
+                    below += u32::from((j as usize) < i);
+                    count += 1;
+                }
+                (below, count)
             })
             .collect();
+        let mut upper_start = Vec::with_capacity(n);
         let mut offsets = Vec::with_capacity(n + 1);
         let mut lower_offsets = Vec::with_capacity(n + 1);
         let (mut total, mut below) = (0usize, 0usize);
-        for i in 0..n {
+        for &(lower, count) in &split {
+            upper_start.push(lower);
             offsets.push(total);
             lower_offsets.push(below);
-            total += list.count(i) - upper_start[i] as usize;
-            below += upper_start[i] as usize;
+            total += (count - lower) as usize;
+            below += lower as usize;
         }
+        drop(split);
         offsets.push(total);
         lower_offsets.push(below);
         u32::try_from(total).ok()?;
@@ -336,22 +328,21 @@ impl PairIndex {
         }
         // Walking the rows in order, the pair (i, j) with j > i is the next
         // entry below the diagonal of row j (row j lists its lower
-        // neighbours in increasing order).
+        // neighbours in increasing order), which each row's cursor reads.
         let mut lower = vec![u32::MAX; below];
-        let mut fill: Vec<usize> = lower_offsets[..n].to_vec();
+        let mut cursors: Vec<(Row<'_>, usize)> = (0..n)
+            .map(|j| (list.neighbours(j), lower_offsets[j]))
+            .collect();
         for i in 0..n {
             let row = list.neighbours_from(i, upper_start[i] as usize);
             for (t, j) in row.enumerate() {
                 let j = j as usize;
-                let slot = fill[j];
-                let at = slot - lower_offsets[j];
-                if at >= upper_start[j] as usize
-                    || list.neighbours_from(j, at).next() != Some(i as u32)
-                {
+                let (cursor, slot) = &mut cursors[j];
+                if *slot >= lower_offsets[j + 1] || cursor.next() != Some(i as u32) {
                     return None;
                 }
-                lower[slot] = (offsets[i] + t) as u32;
-                fill[j] += 1;
+                lower[*slot] = (offsets[i] + t) as u32;
+                *slot += 1;
             }
         }
         Some(Self {
@@ -443,8 +434,8 @@ fn merge_sorted(
 /// ([`NeighbourList::neighbours`]).
 #[derive(Clone, Debug)]
 pub struct Row<'a> {
-    base: u32,
-    units: core::slice::Iter<'a, u16>,
+    bytes: core::slice::Iter<'a, u8>,
+    previous: u32,
 }
 
 impl Iterator for Row<'_> {
@@ -452,24 +443,25 @@ impl Iterator for Row<'_> {
 
     #[inline]
     fn next(&mut self) -> Option<u32> {
-        let low = u32::from(*self.units.next()?);
-        if self.base == WIDE {
-            let high = u32::from(*self.units.next()?);
-            Some(low | high << 16)
+        let gap = *self.bytes.next()?;
+        let j = if gap == ESCAPE {
+            let rest = self.bytes.as_slice();
+            let (whole, rest) = rest.split_first_chunk::<4>()?;
+            self.bytes = rest.iter();
+            u32::from_le_bytes(*whole)
         } else {
-            Some(self.base + low)
-        }
+            self.previous + u32::from(gap)
+        };
+        self.previous = j;
+        Some(j)
     }
 
     #[inline]
     fn size_hint(&self) -> (usize, Option<usize>) {
-        let units = self.units.len();
-        let count = if self.base == WIDE { units / 2 } else { units };
-        (count, Some(count))
+        let bytes = self.bytes.len();
+        (bytes.div_ceil(5), Some(bytes))
     }
 }
-
-impl ExactSizeIterator for Row<'_> {}
 
 /// The neighbours of one particle with their separations `x_i - x_j`
 /// (minimum image), from [`NeighbourList::separations`].
@@ -496,16 +488,13 @@ impl<const D: usize> Iterator for Separations<'_, D> {
     }
 }
 
-impl<const D: usize> ExactSizeIterator for Separations<'_, D> {}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     /// Particles on a ring of `N` (each the neighbour of the next), and the
-    /// first `FAR` of them also paired with the one `SPAN` places on: the
-    /// rows at the ends of the ring and those of the far pairs span more
-    /// than 2^16 indices (wide), the others less (narrow).
+    /// first `FAR` of them also paired with the one `SPAN` places on: gaps
+    /// of 1, of more than 2^16 and, at the ring's ends, nearly `N`.
     const N: usize = 70_000;
     const FAR: usize = 4_000;
     const SPAN: usize = 66_000;
@@ -529,16 +518,34 @@ mod tests {
         row
     }
 
+    /// Rows with every kind of gap: 1, 254, 255 (the largest in one
+    /// byte), 256, 2^16 and more, up to the largest index.
+    fn assorted(i: usize) -> Vec<u32> {
+        let first = (i as u32).wrapping_mul(2_654_435_761) % 1000;
+        let gaps = [1, 254, 255, 256, 1, 65_536, 3, 1_000_000];
+        let mut row = vec![first];
+        for k in 0..i % 9 {
+            row.push(row[row.len() - 1] + gaps[(i + k) % gaps.len()]);
+        }
+        if i.is_multiple_of(5) {
+            row.push(u32::MAX);
+        }
+        row
+    }
+
     #[test]
-    fn wide_and_narrow_rows_give_back_what_was_stored() {
-        let list = NeighbourList::from_sorted_rows(N, |i, out| out.extend(both_ways(i)));
-        assert_eq!(list.len(), N);
+    fn rows_with_every_kind_of_gap_give_back_what_was_stored() {
+        let n = 3_000;
+        let list = NeighbourList::from_sorted_rows(n, |i, out| out.extend(assorted(i)));
+        assert_eq!(list.len(), n);
         let mut total = 0;
-        for i in 0..N {
-            let row = both_ways(i);
+        let mut escapes = 0;
+        for i in 0..n {
+            let row = assorted(i);
             assert_eq!(list.neighbours(i).collect::<Vec<_>>(), row, "row {i}");
-            assert_eq!(list.neighbours(i).len(), row.len());
             assert_eq!(list.count(i), row.len());
+            let (low, high) = list.neighbours(i).size_hint();
+            assert!(low <= row.len() && high >= Some(row.len()));
             for start in 0..=row.len() {
                 assert_eq!(
                     list.neighbours_from(i, start).collect::<Vec<_>>(),
@@ -546,30 +553,15 @@ mod tests {
                 );
             }
             total += row.len();
+            escapes += row.len().min(1) + row.windows(2).filter(|w| w[1] - w[0] > 255).count();
         }
         assert_eq!(list.total(), total);
-        let wide = list.base.iter().filter(|&&b| b == WIDE).count();
-        // Both sides of each far pair (which include the ring's ends, rows
-        // 0 and N - 1).
-        assert_eq!(wide, 2 * FAR);
-        assert_eq!(
-            list.bytes(),
-            8 * (N + 1) + 4 * N + 2 * list.units.len(),
-            "offsets, bases and units"
-        );
-        // 1 unit per entry in the narrow rows, 2 in the wide.
-        let narrow_entries: usize = (0..N)
-            .filter(|&i| list.base[i] != WIDE)
-            .map(|i| list.count(i))
-            .sum();
-        assert_eq!(
-            list.units.len(),
-            narrow_entries + 2 * (total - narrow_entries)
-        );
+        // One byte per entry, four more for each escaped one.
+        assert_eq!(list.bytes(), 8 * (n + 1) + total + 4 * escapes);
     }
 
     #[test]
-    fn the_union_with_the_transpose_and_its_pair_index_read_across_wide_rows() {
+    fn the_union_with_the_transpose_and_its_pair_index_read_across_long_gaps() {
         let gather = NeighbourList::from_sorted_rows(N, |i, out| out.extend(forward(i)));
         assert!(
             gather.pair_index().is_none(),
@@ -582,6 +574,7 @@ mod tests {
         assert_eq!(index.len(), symmetric.total() / 2);
         let mut seen = vec![None; index.len()];
         for i in 0..N {
+            assert_eq!(symmetric.neighbours(i).collect::<Vec<_>>(), both_ways(i));
             for (t, j) in symmetric.neighbours(i).enumerate() {
                 let j = j as usize;
                 let (k, mirrored) = index.get(i, t, j);
