@@ -24,9 +24,9 @@ const ESCAPE: u8 = 0;
 /// is below 256; otherwise (and for the row's first neighbour) the byte 0
 /// followed by the index whole, four bytes little-endian. Along the
 /// space-filling curve that the particles are ordered by, neighbours come
-/// in runs of nearby indices: on a 3D lattice of 10^6 particles 94% of the
-/// gaps are below 256, so the lists take about 1.3 bytes per entry instead
-/// of 4 (docs/performance.md). The rows are decoded in order as the passes
+/// in runs of nearby indices: on a 3D lattice of 10^6 particles 95% of the
+/// gaps are below 256, so the lists take about 1.25 bytes per entry instead
+/// of 4 (docs/neighbours.md). The rows are decoded in order as the passes
 /// read them ([`Row`]).
 ///
 /// A pass reads them sequentially; the separations are recomputed from the
