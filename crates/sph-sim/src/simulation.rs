@@ -403,6 +403,9 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
             radii = support_radii(&self.particles);
         }
         self.update_lists(&radii)?;
+        // Dropped as soon as they are used, like `covered` below: each is 8
+        // bytes per particle that would otherwise live through the passes.
+        drop(radii);
         let covered = self.lists.coverage();
         self.times.neighbours += seconds(start);
         let start = Instant::now();
@@ -416,6 +419,7 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
             S::DENSITY_SUM,
             covered.as_deref().map(|c| (self.lists.list(), c)),
         )?;
+        drop(covered);
         self.scheme
             .end_density(&self.parameters.eos, &mut self.particles, &self.derived);
         if S::USES_DISSIPATION {
