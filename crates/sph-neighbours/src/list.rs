@@ -229,9 +229,9 @@ impl NeighbourList {
     /// gather lists (`r < R_i`) it gives the symmetric lists
     /// (`r < max(R_i, R_j)`).
     ///
-    /// The merged rows are appended batch by batch
-    /// ([`from_sorted_rows`](Self::from_sorted_rows)), so that besides these
-    /// lists only their transpose and the result exist at once.
+    /// The merged rows are appended batch by batch, as a search appends
+    /// its rows, so that besides these lists only their transpose and the
+    /// result exist at once.
     pub fn symmetrised(&self) -> NeighbourList {
         let n = self.len();
         // Transpose by counting sort; walking i in order keeps each transposed

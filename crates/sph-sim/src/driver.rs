@@ -6,9 +6,9 @@ use crate::simulation::{Integrator, PhaseTimes, SimError, Simulation, Simulation
 use sph_core::{EquationOfState, IdealGas, unit_ball_volume};
 use sph_io::{
     CflLengthConfig, ConductionSignalConfig, Config, DiagnosticsRow, DiagnosticsWriter, Format,
-    MetaValue, SmoothingLengthMode, SnapshotInfo, ViscosityKind, ViscositySwitchConfig,
-    flatten_parameters, parameter_record, write_atomically, write_csv_snapshot,
-    write_hdf5_snapshot, write_vtu_snapshot,
+    MetaValue, SearchConfig, SmoothingLengthMode, SnapshotInfo, ViscosityKind,
+    ViscositySwitchConfig, flatten_parameters, parameter_record, write_atomically,
+    write_csv_snapshot, write_hdf5_snapshot, write_vtu_snapshot,
 };
 use sph_kernels::{Kernel, KernelVisitor};
 use sph_physics::conduction::{ConductionSignal, Price2008Conduction};
@@ -22,7 +22,8 @@ use sph_physics::viscosity_switch::{
     CullenDehnen2010Switch, MorrisMonaghan1997Switch, ViscositySwitch,
 };
 use sph_physics::{
-    CflLength, DensityParameters, Dissipation, Scheme, SchemeVisitor, SmoothingLength,
+    CflLength, DensityParameters, Dissipation, ParticleGradients, Scheme, SchemeVisitor,
+    SmoothingLength,
 };
 use sph_setups::Setup as _;
 use sph_setups::glass::{Glass, GlassReport};
@@ -148,7 +149,7 @@ pub enum RunError {
         resolution: f64,
         /// The particles it gives.
         particles: usize,
-        /// The estimated peak memory, bytes ([`memory_estimate`]).
+        /// The estimated peak memory, bytes (the driver's `memory_estimate`).
         needed: f64,
         /// The memory available, bytes.
         available: f64,
@@ -203,22 +204,66 @@ fn expected_neighbours<const D: usize>(config: &Config) -> f64 {
 }
 
 /// The peak memory of a run of `particles` particles, in bytes: a model of
-/// the peak resident memory measured on this code (December 2026: sedov 3D
-/// at 32^3 and 48^3, gresho at 200^2 and 400^2, sod at 17,446 and 69,705
-/// particles; about 3.0, 0.95 and 0.55 kB per particle with the quintic
-/// spline at eta 1 and skin 0.1): 400 B of particle state and work arrays,
-/// plus 18 B per entry of the neighbour lists, which hold the neighbours
-/// inside the support enlarged by the Verlet skin, plus 20 MB for the
-/// program itself.
+/// the peak resident memory measured on this code (2026-12-25, 3D at 10^6
+/// particles, `docs/performance.md`: `sph`, `gradh-sph` and `disph` 430-514
+/// B per particle with the cubic spline at 77 list entries, `sph` 505 B
+/// with the quintic at 150; `gsph` 1,338-1,433 B and 2,151 B), an upper
+/// bound on all of them by 4-40%. It is 450 B of particle state and work
+/// arrays, plus 2 B per entry of the neighbour lists (1.25 B stored, and
+/// what a rebuild's growing rows and the allocator add), which hold the
+/// neighbours inside the support enlarged by the Verlet skin; plus what
+/// the scheme keeps ([`SchemeMemory`]) and, with the kd-tree search, the
+/// gather lists' `u32` transpose at a rebuild (6 B per entry: 843 MB
+/// against 455 MB with the grid at 10^6); plus 20 MB for the program
+/// itself.
 pub(crate) fn memory_estimate(config: &Config, particles: usize) -> f64 {
     let d = config.problem.dimension;
-    let neighbours = match d {
-        1 => expected_neighbours::<1>(config),
-        2 => expected_neighbours::<2>(config),
-        _ => expected_neighbours::<3>(config),
+    let kind = config.scheme_kind();
+    let (neighbours, (scheme_per_particle, scheme_per_entry)) = match d {
+        1 => (
+            expected_neighbours::<1>(config),
+            kind.visit::<1, _>(SchemeMemory),
+        ),
+        2 => (
+            expected_neighbours::<2>(config),
+            kind.visit::<2, _>(SchemeMemory),
+        ),
+        _ => (
+            expected_neighbours::<3>(config),
+            kind.visit::<3, _>(SchemeMemory),
+        ),
     };
     let entries = neighbours * (1.0 + config.neighbours.skin).powi(d as i32);
-    20e6 + particles as f64 * (400.0 + 18.0 * entries)
+    let search = match config.neighbours.search {
+        SearchConfig::Grid => 0.0,
+        SearchConfig::Kdtree => 6.0,
+    };
+    let per_particle = 450.0 + scheme_per_particle + (2.0 + search + scheme_per_entry) * entries;
+    20e6 + particles as f64 * per_particle
+}
+
+/// What a scheme adds to [`memory_estimate`], in bytes per particle and
+/// per list entry: its gradient records if its force pass reads them, and
+/// if it shares its pairs' work, one value per pair and the pair index's 4
+/// bytes per entry below the diagonal (a pair is two entries).
+struct SchemeMemory;
+
+impl<const D: usize> SchemeVisitor<D> for SchemeMemory {
+    type Output = (f64, f64);
+
+    fn visit<S: Scheme<D>>(self) -> (f64, f64) {
+        let gradients = if S::NEEDS_GRADIENTS {
+            size_of::<ParticleGradients<D>>()
+        } else {
+            0
+        };
+        let per_pair = if S::SHARES_PAIRS {
+            size_of::<S::Shared>() + size_of::<u32>()
+        } else {
+            0
+        };
+        (gradients as f64, per_pair as f64 / 2.0)
+    }
 }
 
 /// The memory this machine has available for a new process, in bytes
@@ -1039,4 +1084,52 @@ fn run_with<const D: usize, K: Kernel, S: Scheme<D>>(
         phase_times: sim.phase_times(),
         growth: read_growth(&growth_path).map_err(io_error(&growth_path))?,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn uniform_3d(overrides: &[&str]) -> Config {
+        let mut document: toml::Table = sph_io::presets::preset("uniform")
+            .unwrap()
+            .toml
+            .parse()
+            .unwrap();
+        for o in ["problem.dimension=3"].iter().chain(overrides) {
+            sph_io::apply_override(&mut document, o).unwrap();
+        }
+        sph_io::parse_config(&toml::to_string(&document).unwrap()).unwrap()
+    }
+
+    /// The peaks measured at 10^6 particles in 3D (the harness, 2 threads,
+    /// 2026-12-25, docs/performance.md), in bytes per particle: the model
+    /// must not fall below any (a run it lets start must fit), nor exceed
+    /// one by more than half (it would refuse runs that fit).
+    #[test]
+    fn the_memory_model_bounds_the_measured_peaks_from_above() {
+        let cubic = ["scheme.kernel=\"cubic-spline\"", "scheme.eta=1.2"];
+        let quintic = ["scheme.kernel=\"quintic-spline\"", "scheme.eta=1.0"];
+        let cases: [(&str, &[&str], &str, f64); 7] = [
+            ("sph", &cubic, "grid", 470.0),
+            ("gradh-sph", &cubic, "grid", 481.0),
+            ("disph", &cubic, "grid", 514.0),
+            ("sph", &quintic, "grid", 505.0),
+            ("gsph", &cubic, "grid", 1433.0),
+            ("gsph", &quintic, "grid", 2151.0),
+            ("sph", &cubic, "kdtree", 843.0),
+        ];
+        for (scheme, kernel, search, measured) in cases {
+            let kind = format!("scheme.kind=\"{scheme}\"");
+            let search = format!("neighbours.search=\"{search}\"");
+            let mut overrides = vec![kind.as_str(), search.as_str()];
+            overrides.extend_from_slice(kernel);
+            let config = uniform_3d(&overrides);
+            let model = (memory_estimate(&config, 1_000_000) - 20e6) / 1e6;
+            assert!(
+                model >= measured && model <= 1.5 * measured,
+                "{overrides:?}: model {model:.0} B against {measured} B measured"
+            );
+        }
+    }
 }

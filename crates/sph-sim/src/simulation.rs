@@ -273,7 +273,7 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
     }
 
     /// The per-particle fields of the scheme and of the dissipation it
-    /// takes, and [`SMOOTHING_LENGTH_RATE`] where `h` follows the density,
+    /// takes, and `SMOOTHING_LENGTH_RATE` where `h` follows the density,
     /// which the particles carry in [`Particles::extra`].
     pub fn fields(&self) -> Vec<FieldSpec> {
         let mut fields = self.scheme.fields();
