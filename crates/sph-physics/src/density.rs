@@ -248,6 +248,7 @@ pub fn density_pass<K: Kernel, S: NeighbourSearch<D>, const D: usize>(
     let mut h_new: Vec<f64> = particles.smoothing_length.clone();
     let mut rho_new: Vec<f64> = vec![0.0; n];
     let mut status = vec![Status::Pending; n];
+    derived.omega.resize(n, 1.0);
     let mut pending = n;
     let mut stats = DensityStats::default();
     let mut list = NeighbourList::default();
