@@ -279,14 +279,13 @@ impl NeighbourList {
 /// pair's number, and both sides read it there (Godunov SPH's star states).
 #[derive(Clone, Debug)]
 pub struct PairIndex {
-    /// For each row, where its entries above the diagonal start, within
-    /// the row.
-    upper_start: Vec<u32>,
     /// For each row, the number of its first pair (the pairs above the
     /// diagonal of the rows before it); one more entry, the total.
     offsets: Vec<usize>,
     /// For each row, where its entries below the diagonal start in
-    /// `lower`.
+    /// `lower`; one more entry, the total. Row `i` has
+    /// `lower_offsets[i + 1] - lower_offsets[i]` of them, so its entries
+    /// above the diagonal start there within the row.
     lower_offsets: Vec<usize>,
     /// For the entries below the diagonal, row by row, the number of the
     /// same pair.
@@ -308,12 +307,10 @@ impl PairIndex {
                 (below, count)
             })
             .collect();
-        let mut upper_start = Vec::with_capacity(n);
         let mut offsets = Vec::with_capacity(n + 1);
         let mut lower_offsets = Vec::with_capacity(n + 1);
         let (mut total, mut below) = (0usize, 0usize);
         for &(lower, count) in &split {
-            upper_start.push(lower);
             offsets.push(total);
             lower_offsets.push(below);
             total += (count - lower) as usize;
@@ -329,28 +326,33 @@ impl PairIndex {
         // Walking the rows in order, the pair (i, j) with j > i is the next
         // entry below the diagonal of row j (row j lists its lower
         // neighbours in increasing order), which each row's cursor reads.
-        let mut lower = vec![u32::MAX; below];
+        let mut index = Self {
+            offsets,
+            lower_offsets,
+            lower: vec![u32::MAX; below],
+        };
         let mut cursors: Vec<(Row<'_>, usize)> = (0..n)
-            .map(|j| (list.neighbours(j), lower_offsets[j]))
+            .map(|j| (list.neighbours(j), index.lower_offsets[j]))
             .collect();
         for i in 0..n {
-            let row = list.neighbours_from(i, upper_start[i] as usize);
-            for (t, j) in row.enumerate() {
+            for (t, j) in index.upper(list, i).enumerate() {
                 let j = j as usize;
                 let (cursor, slot) = &mut cursors[j];
-                if *slot >= lower_offsets[j + 1] || cursor.next() != Some(i as u32) {
+                if *slot >= index.lower_offsets[j + 1] || cursor.next() != Some(i as u32) {
                     return None;
                 }
-                lower[*slot] = (offsets[i] + t) as u32;
+                index.lower[*slot] = (index.offsets[i] + t) as u32;
                 *slot += 1;
             }
         }
-        Some(Self {
-            upper_start,
-            offsets,
-            lower_offsets,
-            lower,
-        })
+        Some(index)
+    }
+
+    /// Where row `i`'s entries above the diagonal start, within the row
+    /// (after its entries below it).
+    #[inline(always)]
+    fn upper_start(&self, i: usize) -> usize {
+        self.lower_offsets[i + 1] - self.lower_offsets[i]
     }
 
     /// The number of pairs.
@@ -372,7 +374,7 @@ impl PairIndex {
     /// The neighbours of `i` above it, whose pairs row `i` stores.
     #[inline]
     pub fn upper<'a>(&self, list: &'a NeighbourList, i: usize) -> Row<'a> {
-        list.neighbours_from(i, self.upper_start[i] as usize)
+        list.neighbours_from(i, self.upper_start(i))
     }
 
     /// The number of the pair of row `i`'s entry `t` (neighbour `j`), and
@@ -380,7 +382,7 @@ impl PairIndex {
     #[inline(always)]
     pub fn get(&self, i: usize, t: usize, j: usize) -> (usize, bool) {
         if j > i {
-            let start = self.upper_start[i] as usize;
+            let start = self.upper_start(i);
             return (self.offsets[i] + t - start, false);
         }
         let k = self.lower[self.lower_offsets[i] + t];
