@@ -207,7 +207,6 @@ fn balance_with<const D: usize, S: Scheme<D>, K: Kernel>(
         &derived,
         gradients.as_ref(),
         &list,
-        &mut Default::default(),
     );
     let mut momentum = Vector::<D>::ZERO;
     let mut scale = 0.0;

@@ -51,7 +51,7 @@ pub use brute_force::BruteForce;
 pub use error::NeighbourError;
 pub use grid::{CellGrid, CellGridSearch};
 pub use kdtree::{KdTreeSearch, PeriodicKdTree};
-pub use list::{NeighbourList, PairIndex, Row, Separations, row_blocks};
+pub use list::{NeighbourList, Row, Separations};
 pub use order::space_filling_order;
 pub use search::{ListKind, NeighbourSearch, Search, validate_inputs};
 pub use verlet::{VerletLists, VerletState};

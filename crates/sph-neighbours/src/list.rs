@@ -1,10 +1,8 @@
 //! Compressed neighbour lists.
 
 use crate::search::CHUNK;
-use core::ops::Range;
 use rayon::prelude::*;
 use sph_core::{Domain, Vector};
-use std::sync::OnceLock;
 
 /// Chunks of rows computed at once in [`NeighbourList::from_rows`]: enough
 /// work items to keep the threads busy, few enough rows to be a small
@@ -31,27 +29,13 @@ const ESCAPE: u8 = 0;
 ///
 /// A pass reads them sequentially; the separations are recomputed from the
 /// current positions ([`NeighbourList::separations`]).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct NeighbourList {
     offsets: Vec<usize>,
     bytes: Vec<u8>,
     /// The number of entries (directed pairs).
     total: usize,
-    /// Where each pair of symmetric lists is stored ([`PairIndex`]),
-    /// computed at its first use and kept with the lists, so that the
-    /// passes between two rebuilds share it.
-    pairs: OnceLock<Option<PairIndex>>,
 }
-
-/// Lists are equal when their rows are (each row has one encoding, and
-/// [`NeighbourList::pair_index`] is derived from the rows).
-impl PartialEq for NeighbourList {
-    fn eq(&self, other: &Self) -> bool {
-        self.offsets == other.offsets && self.bytes == other.bytes
-    }
-}
-
-impl Eq for NeighbourList {}
 
 /// The rows of one chunk of particles, encoded ([`encode_row`]).
 struct Chunk {
@@ -153,7 +137,6 @@ impl NeighbourList {
             offsets,
             bytes,
             total,
-            pairs: OnceLock::new(),
         }
     }
 
@@ -262,153 +245,6 @@ impl NeighbourList {
             );
         })
     }
-
-    /// Where each pair of these lists is stored in an array of one value
-    /// per pair ([`PairIndex`]); `None` if the lists are not symmetric (or
-    /// have more pairs than `u32` indices reach). Computed at the first
-    /// call and kept with the lists.
-    pub fn pair_index(&self) -> Option<&PairIndex> {
-        self.pairs.get_or_init(|| PairIndex::new(self)).as_ref()
-    }
-}
-
-/// The pairs `(i, j)`, `i < j`, of symmetric lists, numbered row by row:
-/// row `i`'s entries above the diagonal (a suffix, since rows are sorted)
-/// in order; and, for each entry below the diagonal, the number of the
-/// same pair. A pass that computes a value once per pair stores it at the
-/// pair's number, and both sides read it there (Godunov SPH's star states).
-#[derive(Clone, Debug)]
-pub struct PairIndex {
-    /// For each row, the number of its first pair (the pairs above the
-    /// diagonal of the rows before it); one more entry, the total.
-    offsets: Vec<usize>,
-    /// For each row, where its entries below the diagonal start in
-    /// `lower`; one more entry, the total. Row `i` has
-    /// `lower_offsets[i + 1] - lower_offsets[i]` of them, so its entries
-    /// above the diagonal start there within the row.
-    lower_offsets: Vec<usize>,
-    /// For the entries below the diagonal, row by row, the number of the
-    /// same pair.
-    lower: Vec<u32>,
-}
-
-impl PairIndex {
-    fn new(list: &NeighbourList) -> Option<Self> {
-        let n = list.len();
-        // Each row's entries below the diagonal, and its count.
-        let split: Vec<(u32, u32)> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                let (mut below, mut count) = (0u32, 0u32);
-                for j in list.neighbours(i) {
-                    below += u32::from((j as usize) < i);
-                    count += 1;
-                }
-                (below, count)
-            })
-            .collect();
-        let mut offsets = Vec::with_capacity(n + 1);
-        let mut lower_offsets = Vec::with_capacity(n + 1);
-        let (mut total, mut below) = (0usize, 0usize);
-        for &(lower, count) in &split {
-            offsets.push(total);
-            lower_offsets.push(below);
-            total += (count - lower) as usize;
-            below += lower as usize;
-        }
-        drop(split);
-        offsets.push(total);
-        lower_offsets.push(below);
-        u32::try_from(total).ok()?;
-        if below != total {
-            return None;
-        }
-        // Walking the rows in order, the pair (i, j) with j > i is the next
-        // entry below the diagonal of row j (row j lists its lower
-        // neighbours in increasing order), which each row's cursor reads.
-        let mut index = Self {
-            offsets,
-            lower_offsets,
-            lower: vec![u32::MAX; below],
-        };
-        let mut cursors: Vec<(Row<'_>, usize)> = (0..n)
-            .map(|j| (list.neighbours(j), index.lower_offsets[j]))
-            .collect();
-        for i in 0..n {
-            for (t, j) in index.upper(list, i).enumerate() {
-                let j = j as usize;
-                let (cursor, slot) = &mut cursors[j];
-                if *slot >= index.lower_offsets[j + 1] || cursor.next() != Some(i as u32) {
-                    return None;
-                }
-                index.lower[*slot] = (index.offsets[i] + t) as u32;
-                *slot += 1;
-            }
-        }
-        Some(index)
-    }
-
-    /// Where row `i`'s entries above the diagonal start, within the row
-    /// (after its entries below it).
-    #[inline(always)]
-    fn upper_start(&self, i: usize) -> usize {
-        self.lower_offsets[i + 1] - self.lower_offsets[i]
-    }
-
-    /// The number of pairs.
-    pub fn len(&self) -> usize {
-        self.offsets[self.offsets.len() - 1]
-    }
-
-    /// True if there are no pairs.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// For each row, the number of its first pair, and the total: the
-    /// offsets of the pairs stored row by row (for [`row_blocks`]).
-    pub fn offsets(&self) -> &[usize] {
-        &self.offsets
-    }
-
-    /// The neighbours of `i` above it, whose pairs row `i` stores.
-    #[inline]
-    pub fn upper<'a>(&self, list: &'a NeighbourList, i: usize) -> Row<'a> {
-        list.neighbours_from(i, self.upper_start(i))
-    }
-
-    /// The number of the pair of row `i`'s entry `t` (neighbour `j`), and
-    /// whether it is stored from `j`'s side (`j < i`).
-    #[inline(always)]
-    pub fn get(&self, i: usize, t: usize, j: usize) -> (usize, bool) {
-        if j > i {
-            let start = self.upper_start(i);
-            return (self.offsets[i] + t - start, false);
-        }
-        let k = self.lower[self.lower_offsets[i] + t];
-        (k as usize, true)
-    }
-}
-
-/// Splits `values`, stored row by row (row `i` at
-/// `offsets[i]..offsets[i + 1]`, `offsets[0] = 0`), into disjoint slices of
-/// `rows_per_block` rows each, with their rows: work items that fill the
-/// rows in parallel, fixed by the rows alone (not by the number of threads).
-pub fn row_blocks<'a, T>(
-    offsets: &[usize],
-    values: &'a mut [T],
-    rows_per_block: usize,
-) -> Vec<(Range<usize>, &'a mut [T])> {
-    let n = offsets.len().saturating_sub(1);
-    let mut blocks = Vec::with_capacity(n.div_ceil(rows_per_block));
-    let mut rest = values;
-    for b in 0..n.div_ceil(rows_per_block) {
-        let rows = b * rows_per_block..((b + 1) * rows_per_block).min(n);
-        let (block, tail) = rest.split_at_mut(offsets[rows.end] - offsets[rows.start]);
-        blocks.push((rows, block));
-        rest = tail;
-    }
-    blocks
 }
 
 /// Calls `out` with each entry of the union of two sorted rows without
@@ -563,34 +399,13 @@ mod tests {
     }
 
     #[test]
-    fn the_union_with_the_transpose_and_its_pair_index_read_across_long_gaps() {
+    fn the_union_with_the_transpose_reads_across_long_gaps() {
         let gather = NeighbourList::from_sorted_rows(N, |i, out| out.extend(forward(i)));
-        assert!(
-            gather.pair_index().is_none(),
-            "gather lists are not symmetric"
-        );
         let symmetric = gather.symmetrised();
         let expected = NeighbourList::from_sorted_rows(N, |i, out| out.extend(both_ways(i)));
         assert_eq!(symmetric, expected);
-        let index = symmetric.pair_index().expect("symmetric lists are indexed");
-        assert_eq!(index.len(), symmetric.total() / 2);
-        let mut seen = vec![None; index.len()];
         for i in 0..N {
             assert_eq!(symmetric.neighbours(i).collect::<Vec<_>>(), both_ways(i));
-            for (t, j) in symmetric.neighbours(i).enumerate() {
-                let j = j as usize;
-                let (k, mirrored) = index.get(i, t, j);
-                assert_eq!(mirrored, j < i);
-                let pair = (i.min(j), i.max(j));
-                assert_eq!(*seen[k].get_or_insert(pair), pair, "pair number {k}");
-            }
-            let upper: Vec<u32> = index.upper(&symmetric, i).collect();
-            assert!(upper.iter().all(|&j| j as usize > i));
-            assert_eq!(
-                upper.len(),
-                both_ways(i).iter().filter(|&&j| j as usize > i).count()
-            );
         }
-        assert!(seen.iter().all(Option::is_some));
     }
 }

@@ -195,20 +195,6 @@ impl<const D: usize> VerletLists<D> {
         positions: &[Vector<D>],
         radii: &[f64],
     ) -> Result<bool, NeighbourError> {
-        self.update_with(search, domain, positions, radii, || {})
-    }
-
-    /// [`update`](Self::update), calling `before_rebuild` once the lists are
-    /// known to need a rebuild and before it starts (to release memory that
-    /// should not exist beside the construction of new lists).
-    pub fn update_with(
-        &mut self,
-        search: &impl NeighbourSearch<D>,
-        domain: &Domain<D>,
-        positions: &[Vector<D>],
-        radii: &[f64],
-        before_rebuild: impl FnOnce(),
-    ) -> Result<bool, NeighbourError> {
         if self.built_positions.len() == positions.len() && radii.len() == positions.len() {
             let d_max = self.max_displacement(domain, positions);
             if self.covers(radii, d_max) {
@@ -216,7 +202,6 @@ impl<const D: usize> VerletLists<D> {
                 return Ok(false);
             }
         }
-        before_rebuild();
         validate_inputs(domain, positions, radii)?;
         let inflated: Vec<f64> = radii.iter().map(|r| r * (1.0 + self.skin)).collect();
         // The inflated radii must also respect the half-period limit; if the

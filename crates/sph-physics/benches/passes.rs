@@ -74,7 +74,6 @@ fn bench_force<S: Scheme<3>>(
             derived,
             gradients.as_ref(),
             &list,
-            &mut Default::default(),
         )
     };
     let mut work = p.clone();

@@ -8,7 +8,7 @@ use crate::{Derived, Dissipation, distance_within};
 use rayon::prelude::*;
 use sph_core::{Domain, Particles, Vector};
 use sph_kernels::Kernel;
-use sph_neighbours::{NeighbourList, PairIndex, row_blocks};
+use sph_neighbours::NeighbourList;
 
 /// How the CFL condition measures the pair's length scale (lecture notes,
 /// "CFL Condition").
@@ -129,7 +129,6 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
     derived: &Derived,
     gradients: Option<&Gradients<D>>,
     list: &NeighbourList,
-    scratch: &mut ForceScratch<S::Shared>,
 ) -> ForceOutput {
     assert!(
         !S::NEEDS_GRADIENTS || gradients.is_some(),
@@ -154,67 +153,17 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
         .collect();
     let columns = Columns::new(p, derived, gradients, &prepared);
     let support = K::SUPPORT;
-    // The kernel-gradient correction, if the density pass computed it: each
-    // side's gradient is multiplied by its own C, so that the pair terms
-    // keep their antisymmetry (momentum and energy are conserved as before).
-    let correction = &derived.gradient_correction;
-    let corrected = |k: usize, g: Vector<D>| -> Vector<D> {
-        if correction.is_empty() {
-            return g;
-        }
-        let c = &correction[k];
-        let mut out = Vector::ZERO;
-        for a in 0..D {
-            out[a] = (0..D).map(|b| c[a * D + b] * g[b]).sum();
-        }
-        out
+    let geometer = Geometer {
+        kernel,
+        correction: &derived.gradient_correction,
     };
-    let geometry_of = |i: usize,
-                       j: usize,
-                       vi: &ParticleView<D, S::Prepared>,
-                       vj: &ParticleView<D, S::Prepared>,
-                       dx: Vector<D>,
-                       r: f64| {
-        let unit = dx / r;
-        PairGeometry {
-            dx,
-            r,
-            dv: vi.velocity - vj.velocity,
-            grad_w_i: corrected(i, unit * kernel.dw_dr::<D>(r, vi.smoothing_length)),
-            grad_w_j: corrected(j, unit * kernel.dw_dr::<D>(r, vj.smoothing_length)),
-        }
-    };
-    // Schemes that share a pair's work: computed once, from the side of the
-    // lower index, for every pair inside the support.
-    let shared = S::SHARES_PAIRS
-        .then(|| {
-            SharedStore::new(
-                list,
-                |i, j, dx: Vector<D>| {
-                    let reach =
-                        support * columns.smoothing_length[i].max(columns.smoothing_length[j]);
-                    let Some(r) = distance_within(dx.norm_squared(), reach) else {
-                        return S::Shared::default();
-                    };
-                    if r == 0.0 {
-                        return S::Shared::default();
-                    }
-                    let (vi, vj) = (columns.view(i), columns.view(j));
-                    scheme.pair_shared(&vi, &vj, &geometry_of(i, j, &vi, &vj, dx, r))
-                },
-                domain,
-                &p.position,
-                &mut scratch.shared,
-            )
-        })
-        .flatten();
     let sums = |i: usize| {
         let vi = columns.view(i);
         let mut acceleration = Vector::ZERO;
         let mut du = 0.0;
         let mut cfl = vi.smoothing_length / vi.sound_speed;
         let mut density_rate = 0.0;
-        for (t, (j, dx)) in list.separations(i, domain, &p.position).enumerate() {
+        for (j, dx) in list.separations(i, domain, &p.position) {
             let reach = support * vi.smoothing_length.max(columns.smoothing_length[j]);
             let Some(r) = distance_within(dx.norm_squared(), reach) else {
                 continue;
@@ -230,7 +179,13 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
                 cfl = cfl.min(length / (vi.sound_speed + dv.norm()));
                 continue;
             }
-            let geometry = geometry_of(i, j, &vi, &vj, dx, r);
+            let geometry = geometer.pair(
+                [i, j],
+                [vi.smoothing_length, vj.smoothing_length],
+                dv,
+                dx,
+                r,
+            );
             density_rate += vj.mass * dv.dot(geometry.grad_w_i);
             cfl = cfl.min(length / scheme.signal_speed(&vi, &vj, &geometry));
             let pi = dissipation.viscosity.pi(&ViscosityPair {
@@ -242,14 +197,14 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
                 h: [vi.smoothing_length, vj.smoothing_length],
                 strength: [strength[i], strength[j]],
             });
-            let pair_shared = match &shared {
-                Some(store) => match store.get(i, t, j) {
-                    (value, true) => scheme.mirror_shared(value),
-                    (value, false) => value,
-                },
-                // Not a symmetric list: each side computes it.
-                None if S::SHARES_PAIRS => scheme.pair_shared(&vi, &vj, &geometry),
-                None => S::Shared::default(),
+            // In the frame of the lower index from both sides, so that both
+            // see the same bits.
+            let pair_shared = if !S::SHARES_PAIRS {
+                S::Shared::default()
+            } else if i < j {
+                scheme.pair_shared(&vi, &vj, &geometry)
+            } else {
+                scheme.mirror_shared(scheme.pair_shared(&vj, &vi, &geometry.mirrored()))
             };
             let (a, e) = scheme.pair(&vi, &vj, &geometry, pi, &pair_shared);
             acceleration += a;
@@ -288,67 +243,50 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
     output
 }
 
-/// What a force pass leaves for the next one: the buffer of the per-pair
-/// values ([`Scheme::Shared`]), reused so that a pass writes into memory
-/// already mapped instead of faulting in fresh pages (for `gsph`, 8 bytes
-/// per list entry in every pass).
-#[derive(Debug, Default)]
-pub struct ForceScratch<T> {
-    shared: Vec<T>,
+/// Builds each pair's [`PairGeometry`] from its separation, with the
+/// kernel-gradient correction if the density pass computed it: each side's
+/// gradient is multiplied by its own `C`, so that the pair terms keep
+/// their antisymmetry (momentum and energy are conserved as before).
+struct Geometer<'a, K> {
+    kernel: K,
+    /// Row-major `D x D` per particle, or empty.
+    correction: &'a [[f64; 9]],
 }
 
-/// A value per pair `(i, j)` with `i < j` of a symmetric neighbour list, at
-/// the pair's number in the list's [`PairIndex`].
-struct SharedStore<'a, T> {
-    index: &'a PairIndex,
-    values: &'a [T],
-}
-
-/// Rows per parallel work item (fixed, so that nothing depends on the
-/// number of threads).
-const ROWS_PER_TASK: usize = 256;
-
-impl<'a, T: Copy + Default + Send + Sync> SharedStore<'a, T> {
-    /// `value(i, j, x_i - x_j)` for every listed pair with `i < j`, in
-    /// parallel (each value depends only on its pair, so the store is the
-    /// same for any number of threads), written into `buffer`; `None`,
-    /// before any value is computed, if the list is not symmetric (or too
-    /// long for `u32` indices).
-    fn new<const D: usize>(
-        list: &'a NeighbourList,
-        value: impl Fn(usize, usize, Vector<D>) -> T + Sync,
-        domain: &Domain<D>,
-        positions: &[Vector<D>],
-        buffer: &'a mut Vec<T>,
-    ) -> Option<Self> {
-        let index = list.pair_index()?;
-        buffer.clear();
-        buffer.resize(index.len(), T::default());
-        row_blocks(index.offsets(), buffer, ROWS_PER_TASK)
-            .into_par_iter()
-            .for_each(|(rows, block)| {
-                let mut k = 0;
-                for i in rows {
-                    let x_i = positions[i];
-                    for j in index.upper(list, i) {
-                        let j = j as usize;
-                        block[k] = value(i, j, domain.separation(x_i, positions[j]));
-                        k += 1;
-                    }
-                }
-            });
-        Some(Self {
-            index,
-            values: buffer,
-        })
+impl<K: Kernel> Geometer<'_, K> {
+    /// `C_k g`, or `g` without the correction.
+    #[inline(always)]
+    fn corrected<const D: usize>(&self, k: usize, g: Vector<D>) -> Vector<D> {
+        if self.correction.is_empty() {
+            return g;
+        }
+        let c = &self.correction[k];
+        let mut out = Vector::ZERO;
+        for a in 0..D {
+            out[a] = (0..D).map(|b| c[a * D + b] * g[b]).sum();
+        }
+        out
     }
 
-    /// The value of the pair of row `i`'s entry `t`, neighbour `j`, and
-    /// whether it was stored from `j`'s side (`j < i`).
+    /// The pair `[i, j]` with smoothing lengths `h`, `dv = v_i - v_j`,
+    /// `dx = x_i - x_j` and `r = |dx| > 0`, as seen from `i`.
     #[inline(always)]
-    fn get(&self, i: usize, t: usize, j: usize) -> (T, bool) {
-        let (k, mirrored) = self.index.get(i, t, j);
-        (self.values[k], mirrored)
+    fn pair<const D: usize>(
+        &self,
+        [i, j]: [usize; 2],
+        h: [f64; 2],
+        dv: Vector<D>,
+        dx: Vector<D>,
+        r: f64,
+    ) -> PairGeometry<D> {
+        let unit = dx / r;
+        PairGeometry {
+            dx,
+            r,
+            dv,
+            grad_w_i: self.corrected(i, unit * self.kernel.dw_dr::<D>(r, h[0])),
+            grad_w_j: self.corrected(j, unit * self.kernel.dw_dr::<D>(r, h[1])),
+        }
     }
 }
 
@@ -357,46 +295,55 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
-    use sph_neighbours::{BruteForce, NeighbourSearch};
+    use sph_kernels::CubicSpline;
 
+    /// The geometry that the force pass builds from `j`'s side is the one
+    /// from `i`'s side mirrored ([`PairGeometry::mirrored`]), to the bit
+    /// but for the sign of a zero, across periodic images and with the
+    /// kernel-gradient correction: what lets `gsph` pose each pair's
+    /// Riemann problem in its lower index's frame from both sides.
     #[test]
-    fn the_shared_store_gives_each_pair_one_value_from_both_sides() {
-        let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let domain = Domain::<2>::periodic(Vector::ZERO, Vector::splat(1.0)).unwrap();
-        let x: Vec<Vector<2>> = (0..300)
-            .map(|_| Vector([rng.random_range(0.0..1.0), rng.random_range(0.0..1.0)]))
+    fn the_geometry_from_the_other_side_is_the_mirrored_one() {
+        let mut rng = ChaCha8Rng::seed_from_u64(17);
+        let domain = Domain::<3>::periodic(Vector::ZERO, Vector([1.0, 0.7, 1.3])).unwrap();
+        let correction: Vec<[f64; 9]> = (0..2)
+            .map(|_| std::array::from_fn(|_| rng.random_range(-2.0..2.0)))
             .collect();
-        let radii: Vec<f64> = (0..x.len()).map(|_| rng.random_range(0.05..0.15)).collect();
-        let list = BruteForce.symmetric(&domain, &x, &radii).unwrap();
-        // A buffer left by an earlier pass, longer than this one needs.
-        let mut buffer = vec![(7, 7, 7.0); list.total()];
-        let store = SharedStore::new(
-            &list,
-            |i, j, dx: Vector<2>| (i, j, dx[0]),
-            &domain,
-            &x,
-            &mut buffer,
-        )
-        .unwrap();
-        let mut pairs = 0;
-        for i in 0..list.len() {
-            for (t, (j, dx)) in list.separations(i, &domain, &x).enumerate() {
-                let ((a, b, stored_dx), mirrored) = store.get(i, t, j);
-                assert_eq!(mirrored, j < i);
-                assert_eq!((a, b), (i.min(j), i.max(j)));
-                // Stored from the lower index's side: x_a - x_b.
-                let expected = if mirrored { -dx[0] } else { dx[0] };
-                assert_eq!(stored_dx, expected);
-                pairs += 1;
+        for correction in [&correction[..], &[]] {
+            let geometer = Geometer {
+                kernel: CubicSpline,
+                correction,
+            };
+            for _ in 0..5000 {
+                let point = |rng: &mut ChaCha8Rng| -> Vector<3> {
+                    Vector(std::array::from_fn(|a| {
+                        rng.random_range(0.0..1.0) * domain.size()[a]
+                    }))
+                };
+                let (x_i, x_j) = (point(&mut rng), point(&mut rng));
+                let (v_i, v_j) = (point(&mut rng), point(&mut rng));
+                let h = [rng.random_range(0.05..0.5), rng.random_range(0.05..0.5)];
+                let dx = domain.separation(x_i, x_j);
+                let r = dx.norm_squared().sqrt();
+                let from_i = geometer.pair([0, 1], h, v_i - v_j, dx, r);
+                let from_j = geometer.pair(
+                    [1, 0],
+                    [h[1], h[0]],
+                    v_j - v_i,
+                    domain.separation(x_j, x_i),
+                    r,
+                );
+                let mirrored = from_i.mirrored();
+                assert_eq!(from_j.r.to_bits(), mirrored.r.to_bits());
+                for (a, b) in [
+                    (from_j.dx, mirrored.dx),
+                    (from_j.dv, mirrored.dv),
+                    (from_j.grad_w_i, mirrored.grad_w_i),
+                    (from_j.grad_w_j, mirrored.grad_w_j),
+                ] {
+                    assert_eq!(a, b, "{x_i:?} {x_j:?} {h:?}");
+                }
             }
         }
-        assert_eq!(pairs, list.total());
-        assert_eq!(store.values.len(), list.total() / 2);
-        // Gather lists with unequal radii are not symmetric: no store.
-        let gather = BruteForce.gather(&domain, &x, &radii).unwrap();
-        let mut buffer = Vec::new();
-        assert!(
-            SharedStore::new(&gather, |_, _, _: Vector<2>| 0.0, &domain, &x, &mut buffer).is_none()
-        );
     }
 }

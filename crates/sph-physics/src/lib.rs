@@ -34,7 +34,7 @@ pub use density::{
     DensitySum, SmoothingLength, density_pass, gradient_correction_pass,
 };
 pub use dissipation::Dissipation;
-pub use force::{CflLength, ForceOutput, ForceScratch, force_pass};
+pub use force::{CflLength, ForceOutput, force_pass};
 pub use gradients::{Gradients, ParticleGradients, gradient_pass};
 pub use scheme::{Scheme, SchemeKind, SchemeVisitor};
 

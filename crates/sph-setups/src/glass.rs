@@ -366,7 +366,6 @@ fn relax<K: Kernel, const D: usize>(
             &derived,
             None,
             &list,
-            &mut Default::default(),
         );
         let factor = 0.5 * settings.courant * settings.courant;
         for i in 0..n {

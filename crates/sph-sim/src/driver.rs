@@ -207,19 +207,18 @@ fn expected_neighbours<const D: usize>(config: &Config) -> f64 {
 /// the peak resident memory measured on this code (2026-12-25, 3D at 10^6
 /// particles, `docs/performance.md`: `sph`, `gradh-sph` and `disph` 430-514
 /// B per particle with the cubic spline at 77 list entries, `sph` 505 B
-/// with the quintic at 150; `gsph` 1,338-1,433 B and 2,151 B), an upper
-/// bound on all of them by 4-40%. It is 450 B of particle state and work
-/// arrays, plus 2 B per entry of the neighbour lists (1.25 B stored, and
-/// what a rebuild's growing rows and the allocator add), which hold the
-/// neighbours inside the support enlarged by the Verlet skin; plus what
-/// the scheme keeps ([`SchemeMemory`]) and, with the kd-tree search, the
-/// gather lists' `u32` transpose at a rebuild (6 B per entry: 843 MB
-/// against 455 MB with the grid at 10^6); plus 20 MB for the program
-/// itself.
+/// with the quintic at 150; `gsph` 513 B and 606 B), an upper bound on all
+/// of them by 4-44%. It is 450 B of particle state and work arrays, plus 2
+/// B per entry of the neighbour lists (1.25 B stored, and what a rebuild's
+/// growing rows and the allocator add), which hold the neighbours inside
+/// the support enlarged by the Verlet skin; plus what the scheme keeps
+/// ([`SchemeMemory`]) and, with the kd-tree search, the gather lists' `u32`
+/// transpose at a rebuild (6 B per entry: 843 MB against 455 MB with the
+/// grid at 10^6); plus 20 MB for the program itself.
 pub(crate) fn memory_estimate(config: &Config, particles: usize) -> f64 {
     let d = config.problem.dimension;
     let kind = config.scheme_kind();
-    let (neighbours, (scheme_per_particle, scheme_per_entry)) = match d {
+    let (neighbours, scheme_per_particle) = match d {
         1 => (
             expected_neighbours::<1>(config),
             kind.visit::<1, _>(SchemeMemory),
@@ -238,31 +237,23 @@ pub(crate) fn memory_estimate(config: &Config, particles: usize) -> f64 {
         SearchConfig::Grid => 0.0,
         SearchConfig::Kdtree => 6.0,
     };
-    let per_particle = 450.0 + scheme_per_particle + (2.0 + search + scheme_per_entry) * entries;
+    let per_particle = 450.0 + scheme_per_particle + (2.0 + search) * entries;
     20e6 + particles as f64 * per_particle
 }
 
-/// What a scheme adds to [`memory_estimate`], in bytes per particle and
-/// per list entry: its gradient records if its force pass reads them, and
-/// if it shares its pairs' work, one value per pair and the pair index's 4
-/// bytes per entry below the diagonal (a pair is two entries).
+/// What a scheme adds to [`memory_estimate`], in bytes per particle: its
+/// gradient records if its force pass reads them.
 struct SchemeMemory;
 
 impl<const D: usize> SchemeVisitor<D> for SchemeMemory {
-    type Output = (f64, f64);
+    type Output = f64;
 
-    fn visit<S: Scheme<D>>(self) -> (f64, f64) {
-        let gradients = if S::NEEDS_GRADIENTS {
-            size_of::<ParticleGradients<D>>()
+    fn visit<S: Scheme<D>>(self) -> f64 {
+        if S::NEEDS_GRADIENTS {
+            size_of::<ParticleGradients<D>>() as f64
         } else {
-            0
-        };
-        let per_pair = if S::SHARES_PAIRS {
-            size_of::<S::Shared>() + size_of::<u32>()
-        } else {
-            0
-        };
-        (gradients as f64, per_pair as f64 / 2.0)
+            0.0
+        }
     }
 }
 
@@ -1115,8 +1106,8 @@ mod tests {
             ("gradh-sph", &cubic, "grid", 481.0),
             ("disph", &cubic, "grid", 514.0),
             ("sph", &quintic, "grid", 505.0),
-            ("gsph", &cubic, "grid", 1433.0),
-            ("gsph", &quintic, "grid", 2151.0),
+            ("gsph", &cubic, "grid", 513.0),
+            ("gsph", &quintic, "grid", 606.0),
             ("sph", &cubic, "kdtree", 843.0),
         ];
         for (scheme, kernel, search, measured) in cases {

@@ -10,8 +10,8 @@ use sph_neighbours::{
 };
 use sph_physics::timestep::{Limiter, TimeStep, TimeStepParameters, time_step};
 use sph_physics::{
-    CflLength, DensityError, DensityParameters, Derived, Dissipation, ForceScratch, Gradients,
-    Scheme, SmoothingLength, density_pass, force_pass, gradient_pass,
+    CflLength, DensityError, DensityParameters, Derived, Dissipation, Gradients, Scheme,
+    SmoothingLength, density_pass, force_pass, gradient_pass,
 };
 use std::time::Instant;
 
@@ -184,8 +184,6 @@ pub struct Simulation<const D: usize, K: Kernel, S: Scheme<D>> {
     /// (kept between steps only to reuse their storage).
     half_velocity: Vec<Vector<D>>,
     half_energy: Vec<f64>,
-    /// The force pass's per-pair buffer, kept between passes.
-    force_scratch: ForceScratch<S::Shared>,
 }
 
 /// Seconds since `start`.
@@ -263,7 +261,6 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
             times: PhaseTimes::default(),
             half_velocity: Vec::new(),
             half_energy: Vec::new(),
-            force_scratch: ForceScratch::default(),
         };
         // Fields a checkpoint holds already keep their values.
         for spec in sim.fields() {
@@ -365,20 +362,13 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
         self.lists.rebuilds()
     }
 
-    /// Makes the force lists valid for these support radii. If they must be
-    /// rebuilt, the force pass's per-pair buffer is released first: kept
-    /// from pass to pass while the lists stand (for `gsph`, the force pass
-    /// took 5% less time without mapping it anew each pass), it never
-    /// exists beside the construction of new lists, so the peak memory is
-    /// what it was without it.
+    /// Makes the force lists valid for these support radii.
     fn update_lists(&mut self, radii: &[f64]) -> Result<(), NeighbourError> {
-        let scratch = &mut self.force_scratch;
-        self.lists.update_with(
+        self.lists.update(
             &self.parameters.search,
             &self.domain,
             &self.particles.position,
             radii,
-            || *scratch = ForceScratch::default(),
         )?;
         Ok(())
     }
@@ -456,7 +446,6 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
             &self.derived,
             gradients.as_ref(),
             self.lists.list(),
-            &mut self.force_scratch,
         );
         self.cfl_time = out.cfl_time;
         self.store_smoothing_length_rates(&out.density_rate);

@@ -227,45 +227,6 @@ fn one_ball_spanning_the_box_among_small_ones() {
 }
 
 #[test]
-fn the_pair_index_numbers_each_pair_once_and_finds_it_from_both_sides() {
-    let case = Case::<3>::random(5, 700, true, 0b110, 10.0);
-    let list = CellGridSearch
-        .symmetric(&case.domain, &case.positions, &case.radii)
-        .unwrap();
-    let unindexed = list.clone();
-    let index = list
-        .pair_index()
-        .expect("symmetric lists have a pair index");
-    assert_eq!(index.len(), list.total() / 2);
-    // Numbered row by row: the pairs (i, j > i) in order.
-    let mut number = vec![None; index.len()];
-    for i in 0..list.len() {
-        for (t, j) in list.neighbours(i).enumerate() {
-            let j = j as usize;
-            let (k, mirrored) = index.get(i, t, j);
-            assert_eq!(mirrored, j < i);
-            let pair = (i.min(j), i.max(j));
-            match number[k] {
-                None => number[k] = Some(pair),
-                Some(seen) => assert_eq!(seen, pair, "pair number {k} given twice"),
-            }
-        }
-    }
-    let mut expected = Vec::new();
-    for i in 0..list.len() {
-        expected.extend(index.upper(&list, i).map(|j| Some((i, j as usize))));
-    }
-    assert_eq!(number, expected);
-    // The index is derived, not part of the lists' value.
-    assert_eq!(list, unindexed);
-    // Gather lists with unequal radii are not symmetric.
-    let gather = CellGridSearch
-        .gather(&case.domain, &case.positions, &case.radii)
-        .unwrap();
-    assert!(gather.pair_index().is_none());
-}
-
-#[test]
 fn bad_inputs_are_reported_not_panicked_on() {
     let domain = unit_box::<2>(Boundary::Periodic);
     let p = [Vector([0.1, 0.2]), Vector([0.3, 0.4])];

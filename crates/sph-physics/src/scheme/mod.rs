@@ -146,6 +146,23 @@ impl<const D: usize> PairGeometry<D> {
     pub fn mean_gradient(&self) -> Vector<D> {
         (self.grad_w_i + self.grad_w_j) * 0.5
     }
+
+    /// The same pair as `j` sees it: `x_j - x_i`, `v_j - v_i` and the
+    /// gradients at `h_j` and `h_i` with respect to `x_j`. Each is the exact
+    /// negation of a vector here (IEEE rounding is symmetric about zero, so
+    /// `a - b = -(b - a)` and `(-a) b = -(a b)` to the bit, the minimum
+    /// image included), which is what the force pass would compute from
+    /// `j`'s side, up to the sign of a zero component.
+    #[inline]
+    pub fn mirrored(&self) -> Self {
+        Self {
+            dx: -self.dx,
+            r: self.r,
+            dv: -self.dv,
+            grad_w_i: -self.grad_w_j,
+            grad_w_j: -self.grad_w_i,
+        }
+    }
 }
 
 /// An SPH formulation: what its density loop sums, its equation of state,
@@ -175,16 +192,20 @@ pub trait Scheme<const D: usize>: Default + Send + Sync + 'static {
     type Prepared: Copy + Default + Send + Sync;
 
     /// What the two sides of a pair share (Godunov SPH's star state), which
-    /// [`pair_shared`](Self::pair_shared) computes once per pair where
+    /// [`pair_shared`](Self::pair_shared) computes where
     /// [`SHARES_PAIRS`](Self::SHARES_PAIRS) is set; `()` for the others.
     type Shared: Copy + Default + Send + Sync;
 
     /// Whether the force pass computes [`pair_shared`](Self::pair_shared)
-    /// once per pair (from the side of the lower index, then turned into
-    /// the other side's frame by [`mirror_shared`](Self::mirror_shared))
-    /// instead of [`pair`](Self::pair) deriving it from each side. Besides
-    /// halving the work, the two sides then see the same bits, so the pair
-    /// terms are exactly antisymmetric.
+    /// in the frame of the pair's lower index, from both sides (the higher
+    /// index mirrors the pair, [`PairGeometry::mirrored`], and turns the
+    /// value into its own frame by [`mirror_shared`](Self::mirror_shared)),
+    /// instead of [`pair`](Self::pair) deriving it from each side's own
+    /// frame: the two sides see the same bits whatever the rounding of the
+    /// value's formulas, so the pair terms are exactly antisymmetric. (Each
+    /// pair is computed twice; storing it per pair to compute it once cost
+    /// 20 bytes per pair, 0.8 kB per particle in 3D, for 9% of `gsph`'s
+    /// instructions: `docs/performance.md`.)
     const SHARES_PAIRS: bool = false;
 
     /// The scheme for these parameters (by default the parameters are not

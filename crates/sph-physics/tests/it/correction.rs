@@ -73,7 +73,6 @@ fn force_error(stretch: f64, correct: bool) -> f64 {
         &derived,
         None,
         &list,
-        &mut Default::default(),
     );
     let (mut worst, mut scale) = (0.0f64, 0.0f64);
     for i in 0..p.len() {
