@@ -46,17 +46,26 @@ struct Chunk {
     entries: usize,
 }
 
+/// The encoding of entry `j` of a row after the entry `previous` (`None`
+/// for the row's first), and its length: the gap in one byte where it is
+/// below 256, else [`ESCAPE`] and `j` whole ([`NeighbourList`]).
+#[inline]
+fn encode_entry(previous: Option<u32>, j: u32) -> ([u8; 5], usize) {
+    match previous.map(|p| j - p) {
+        Some(gap @ 1..=255) => ([gap as u8, 0, 0, 0, 0], 1),
+        _ => {
+            let [a, b, c, d] = j.to_le_bytes();
+            ([ESCAPE, a, b, c, d], 5)
+        }
+    }
+}
+
 /// Appends the sorted row `row` to `bytes` ([`NeighbourList`]).
 fn encode_row(row: &[u32], bytes: &mut Vec<u8>) {
     let mut previous = None;
     for &j in row {
-        match previous.map(|p: u32| j - p) {
-            Some(gap @ 1..=255) => bytes.push(gap as u8),
-            _ => {
-                bytes.push(ESCAPE);
-                bytes.extend_from_slice(&j.to_le_bytes());
-            }
-        }
+        let (code, length) = encode_entry(previous, j);
+        bytes.extend_from_slice(&code[..length]);
         previous = Some(j);
     }
 }
@@ -217,32 +226,45 @@ impl NeighbourList {
     /// result exist at once.
     pub fn symmetrised(&self) -> NeighbourList {
         let n = self.len();
-        // Transpose by counting sort; walking i in order keeps each transposed
-        // row sorted.
+        // The transpose, encoded as the rows are (about 1.25 bytes per entry
+        // instead of a `u32`): walking i in order appends i to the row of
+        // each of its neighbours j, so each transposed row comes sorted, and
+        // the gap of each entry follows from the row's last one (`last`).
+        // A first walk counts each transposed row's bytes, a second writes
+        // them; a row is empty so far where its write position is its start.
         let mut t_offsets = vec![0usize; n + 1];
+        let mut last = vec![0u32; n];
         for i in 0..n {
             for j in self.neighbours(i) {
-                t_offsets[j as usize + 1] += 1;
+                let j = j as usize;
+                let previous = (t_offsets[j + 1] > 0).then_some(last[j]);
+                t_offsets[j + 1] += encode_entry(previous, i as u32).1;
+                last[j] = i as u32;
             }
         }
         for k in 0..n {
             t_offsets[k + 1] += t_offsets[k];
         }
         let mut fill = t_offsets.clone();
-        let mut t_indices = vec![0u32; self.total];
+        let mut t_bytes = vec![0u8; t_offsets[n]];
         for i in 0..n {
             for j in self.neighbours(i) {
-                t_indices[fill[j as usize]] = i as u32;
-                fill[j as usize] += 1;
+                let j = j as usize;
+                let previous = (fill[j] > t_offsets[j]).then_some(last[j]);
+                let (code, length) = encode_entry(previous, i as u32);
+                t_bytes[fill[j]..fill[j] + length].copy_from_slice(&code[..length]);
+                fill[j] += length;
+                last[j] = i as u32;
             }
         }
         drop(fill);
+        drop(last);
+        let transposed = |i: usize| Row {
+            bytes: t_bytes[t_offsets[i]..t_offsets[i + 1]].iter(),
+            previous: 0,
+        };
         NeighbourList::from_sorted_rows(n, |i, out| {
-            merge_sorted(
-                self.neighbours(i),
-                t_indices[t_offsets[i]..t_offsets[i + 1]].iter().copied(),
-                |j| out.push(j),
-            );
+            merge_sorted(self.neighbours(i), transposed(i), |j| out.push(j));
         })
     }
 }

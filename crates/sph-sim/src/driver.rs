@@ -212,9 +212,9 @@ fn expected_neighbours<const D: usize>(config: &Config) -> f64 {
 /// B per entry of the neighbour lists (1.25 B stored, and what a rebuild's
 /// growing rows and the allocator add), which hold the neighbours inside
 /// the support enlarged by the Verlet skin; plus what the scheme keeps
-/// ([`SchemeMemory`]) and, with the kd-tree search, the gather lists' `u32`
-/// transpose at a rebuild (6 B per entry: 843 MB against 455 MB with the
-/// grid at 10^6); plus 20 MB for the program itself.
+/// ([`SchemeMemory`]) and, with the kd-tree search, the gather lists and
+/// their transpose at a rebuild (2.5 B per entry: 611 MB against 455 MB
+/// with the grid at 10^6); plus 20 MB for the program itself.
 pub(crate) fn memory_estimate(config: &Config, particles: usize) -> f64 {
     let d = config.problem.dimension;
     let kind = config.scheme_kind();
@@ -235,7 +235,7 @@ pub(crate) fn memory_estimate(config: &Config, particles: usize) -> f64 {
     let entries = neighbours * (1.0 + config.neighbours.skin).powi(d as i32);
     let search = match config.neighbours.search {
         SearchConfig::Grid => 0.0,
-        SearchConfig::Kdtree => 6.0,
+        SearchConfig::Kdtree => 2.5,
     };
     let per_particle = 450.0 + scheme_per_particle + (2.0 + search) * entries;
     20e6 + particles as f64 * per_particle
@@ -1108,7 +1108,7 @@ mod tests {
             ("sph", &quintic, "grid", 505.0),
             ("gsph", &cubic, "grid", 513.0),
             ("gsph", &quintic, "grid", 606.0),
-            ("sph", &cubic, "kdtree", 843.0),
+            ("sph", &cubic, "kdtree", 611.0),
         ];
         for (scheme, kernel, search, measured) in cases {
             let kind = format!("scheme.kind=\"{scheme}\"");
