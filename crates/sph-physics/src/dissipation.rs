@@ -52,12 +52,16 @@ impl Dissipation {
 
     /// The strength `s_i` in `[0, 1]` of the viscosity of every particle:
     /// the Balsara factor (if on) times `alpha_i / alpha_max` (with a
-    /// time-dependent switch).
+    /// time-dependent switch); empty where every particle's is 1 (neither
+    /// is on), so that nothing is stored for a constant.
     pub fn viscosity_strengths<const D: usize>(
         &self,
         p: &Particles<D>,
         derived: &Derived,
     ) -> Vec<f64> {
+        if !self.needs_velocity_gradients() {
+            return Vec::new();
+        }
         let alpha = self
             .switch
             .alpha_max()

@@ -147,6 +147,7 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
         Dissipation::NONE
     };
     let strength = dissipation.viscosity_strengths(p, derived);
+    let strength_of = |k: usize| if strength.is_empty() { 1.0 } else { strength[k] };
     let prepared: Vec<S::Prepared> = (0..p.len())
         .into_par_iter()
         .map(|i| scheme.prepare_force(i, p, derived))
@@ -195,7 +196,7 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
                 rho: [vi.density, vj.density],
                 c: [vi.sound_speed, vj.sound_speed],
                 h: [vi.smoothing_length, vj.smoothing_length],
-                strength: [strength[i], strength[j]],
+                strength: [strength_of(i), strength_of(j)],
             });
             // In the frame of the lower index from both sides, so that both
             // see the same bits.

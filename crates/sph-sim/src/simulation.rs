@@ -436,6 +436,9 @@ impl<const D: usize, K: Kernel, S: Scheme<D>> Simulation<D, K, S> {
                 self.lists.list(),
             )
         });
+        // The last pass's CFL times are replaced by this one's: freed first,
+        // so that the two never exist at once (8 bytes per particle).
+        self.cfl_time = Vec::new();
         let out = force_pass(
             &self.scheme,
             self.kernel,
