@@ -147,7 +147,13 @@ pub fn force_pass<S: Scheme<D>, K: Kernel, const D: usize>(
         Dissipation::NONE
     };
     let strength = dissipation.viscosity_strengths(p, derived);
-    let strength_of = |k: usize| if strength.is_empty() { 1.0 } else { strength[k] };
+    let strength_of = |k: usize| {
+        if strength.is_empty() {
+            1.0
+        } else {
+            strength[k]
+        }
+    };
     let prepared: Vec<S::Prepared> = (0..p.len())
         .into_par_iter()
         .map(|i| scheme.prepare_force(i, p, derived))
