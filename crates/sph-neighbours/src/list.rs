@@ -170,21 +170,7 @@ impl NeighbourList {
     /// The neighbours of `i`, in ascending order.
     #[inline]
     pub fn neighbours(&self, i: usize) -> Row<'_> {
-        self.neighbours_from(i, 0)
-    }
-
-    /// The neighbours of `i` from its `start`-th on (the `start` before it
-    /// decoded and skipped).
-    #[inline]
-    pub fn neighbours_from(&self, i: usize, start: usize) -> Row<'_> {
-        let mut row = Row {
-            bytes: self.bytes[self.offsets[i]..self.offsets[i + 1]].iter(),
-            previous: 0,
-        };
-        for _ in 0..start {
-            row.next();
-        }
-        row
+        Row::new(&self.bytes[self.offsets[i]..self.offsets[i + 1]])
     }
 
     /// The number of neighbours of `i` (the row decoded).
@@ -259,12 +245,9 @@ impl NeighbourList {
         }
         drop(fill);
         drop(last);
-        let transposed = |i: usize| Row {
-            bytes: t_bytes[t_offsets[i]..t_offsets[i + 1]].iter(),
-            previous: 0,
-        };
         NeighbourList::from_sorted_rows(n, |i, out| {
-            merge_sorted(self.neighbours(i), transposed(i), |j| out.push(j));
+            let transposed = Row::new(&t_bytes[t_offsets[i]..t_offsets[i + 1]]);
+            merge_sorted(self.neighbours(i), transposed, |j| out.push(j));
         })
     }
 }
@@ -296,6 +279,17 @@ fn merge_sorted(
 pub struct Row<'a> {
     bytes: core::slice::Iter<'a, u8>,
     previous: u32,
+}
+
+impl<'a> Row<'a> {
+    /// The row encoded in `bytes` ([`NeighbourList`]).
+    #[inline]
+    fn new(bytes: &'a [u8]) -> Self {
+        Self {
+            bytes: bytes.iter(),
+            previous: 0,
+        }
+    }
 }
 
 impl Iterator for Row<'_> {
@@ -406,9 +400,10 @@ mod tests {
             assert_eq!(list.count(i), row.len());
             let (low, high) = list.neighbours(i).size_hint();
             assert!(low <= row.len() && high >= Some(row.len()));
+            // Decoding resumes correctly after any number of entries.
             for start in 0..=row.len() {
                 assert_eq!(
-                    list.neighbours_from(i, start).collect::<Vec<_>>(),
+                    list.neighbours(i).skip(start).collect::<Vec<_>>(),
                     row[start..]
                 );
             }
