@@ -98,9 +98,11 @@ impl<'a, const D: usize, P: Copy> Columns<'a, D, P> {
             sound_speed: self.sound_speed[k],
             smoothing_length: self.smoothing_length[k],
             omega: self.omega[k],
-            grad_density: self.gradients.map_or(Vector::ZERO, |g| g[k].density),
-            grad_pressure: self.gradients.map_or(Vector::ZERO, |g| g[k].pressure),
-            grad_velocity: self.gradients.map_or([Vector::ZERO; D], |g| g[k].velocity),
+            grad_density: self.gradients.map_or(Vector::ZERO, |g| g[k].density()),
+            grad_pressure: self.gradients.map_or(Vector::ZERO, |g| g[k].pressure()),
+            grad_velocity: self
+                .gradients
+                .map_or([Vector::ZERO; D], |g| g[k].velocity()),
             prepared: self.prepared[k],
         }
     }

@@ -7,19 +7,65 @@ use sph_core::{Domain, Particles, Vector};
 use sph_kernels::Kernel;
 use sph_neighbours::NeighbourList;
 
-/// One particle's gradients.
+/// One particle's gradients, stored in single precision: 60 bytes in 3D
+/// (120 in double precision).
+///
+/// The force pass reads a record for every listed neighbour, so the records
+/// must exist for all particles at once: in double precision they were a
+/// fifth of `gsph`'s peak memory at 10^6 particles (docs/performance.md).
+/// Single precision changes a reconstructed state by a relative 6e-8 of
+/// its slope's share, far below the reconstruction's own error (second
+/// order in the particle spacing); SWIFT keeps its particles' hydrodynamic
+/// fields in single precision for the same reason. The gradients are
+/// computed in double precision and rounded once, when stored; both sides
+/// of a pair read the same record, so the pair terms stay antisymmetric.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ParticleGradients<const D: usize> {
+    density: [f32; D],
+    pressure: [f32; D],
+    velocity: [[f32; D]; D],
+}
+
+impl<const D: usize> ParticleGradients<D> {
+    /// The record of `grad rho`, `grad P` and `grad v` (`velocity[a]` the
+    /// gradient of the component `v_a`), each component rounded to the
+    /// nearest `f32`.
+    pub fn new(density: Vector<D>, pressure: Vector<D>, velocity: [Vector<D>; D]) -> Self {
+        let single = |v: Vector<D>| v.0.map(|c| c as f32);
+        Self {
+            density: single(density),
+            pressure: single(pressure),
+            velocity: velocity.map(single),
+        }
+    }
+
     /// `grad rho_i`.
-    pub density: Vector<D>,
+    #[inline(always)]
+    pub fn density(&self) -> Vector<D> {
+        double(self.density)
+    }
+
     /// `grad P_i`.
-    pub pressure: Vector<D>,
-    /// `grad v_i`: `velocity[a]` is the gradient of the component `v_a`.
-    pub velocity: [Vector<D>; D],
+    #[inline(always)]
+    pub fn pressure(&self) -> Vector<D> {
+        double(self.pressure)
+    }
+
+    /// `grad v_i`: element `a` is the gradient of the component `v_a`.
+    #[inline(always)]
+    pub fn velocity(&self) -> [Vector<D>; D] {
+        self.velocity.map(double)
+    }
+}
+
+/// A stored vector back in double precision (exact).
+#[inline(always)]
+fn double<const D: usize>(v: [f32; D]) -> Vector<D> {
+    Vector(v.map(f64::from))
 }
 
 /// Per-particle gradients, one record per particle (by particle index): the
-/// force pass reads a neighbour's gradients as one record (120 bytes in 3D)
+/// force pass reads a neighbour's gradients as one record (60 bytes in 3D)
 /// instead of from three arrays.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Gradients<const D: usize> {
@@ -70,11 +116,7 @@ pub fn gradient_pass<K: Kernel, const D: usize>(
                 }
             }
             let norm = 1.0 / (derived.omega[i] * p.density[i]);
-            ParticleGradients {
-                density: g_rho * norm,
-                pressure: g_p * norm,
-                velocity: g_v.map(|g| g * norm),
-            }
+            ParticleGradients::new(g_rho * norm, g_p * norm, g_v.map(|g| g * norm))
         })
         .collect();
     Gradients { particles }

@@ -207,11 +207,12 @@ fn expected_neighbours<const D: usize>(config: &Config) -> f64 {
 /// the peak resident memory measured on this code (2026-12-25, 3D at 10^6
 /// particles, `docs/performance.md`: `sph`, `gradh-sph` and `disph` 430-514
 /// B per particle with the cubic spline at 77 list entries, `sph` 505 B
-/// with the quintic at 150; `gsph` 519-550 B and 606 B), an upper bound on all
-/// of them by 4-44%. It is 450 B of particle state and work arrays, plus 2
-/// B per entry of the neighbour lists (1.25 B stored, and what a rebuild's
-/// growing rows and the allocator add), which hold the neighbours inside
-/// the support enlarged by the Verlet skin; plus what the scheme keeps
+/// with the quintic at 150; `gsph`, with its gradient records in single
+/// precision, 461-486 B and 569 B), an upper bound on all of them by 17-49%.
+/// It is 450 B of particle state and work arrays, plus 2 B per entry of the
+/// neighbour lists (1.25 B stored, and what a rebuild's growing rows and the
+/// allocator add), which hold the neighbours inside the support enlarged by
+/// the Verlet skin; plus what the scheme keeps
 /// ([`SchemeMemory`]) and, with the kd-tree search, the gather lists and
 /// their transpose at a rebuild (2.5 B per entry: 611 MB against 455 MB
 /// with the grid at 10^6); plus 20 MB for the program itself.
@@ -1106,8 +1107,8 @@ mod tests {
             ("gradh-sph", &cubic, "grid", 481.0),
             ("disph", &cubic, "grid", 514.0),
             ("sph", &quintic, "grid", 505.0),
-            ("gsph", &cubic, "grid", 519.0),
-            ("gsph", &quintic, "grid", 606.0),
+            ("gsph", &cubic, "grid", 461.0),
+            ("gsph", &quintic, "grid", 569.0),
             ("sph", &cubic, "kdtree", 611.0),
         ];
         for (scheme, kernel, search, measured) in cases {
