@@ -208,7 +208,8 @@ fn expected_neighbours<const D: usize>(config: &Config) -> f64 {
 /// particles, `docs/performance.md`: `sph`, `gradh-sph` and `disph` 430-514
 /// B per particle with the cubic spline at 77 list entries, `sph` 505 B
 /// with the quintic at 150; `gsph`, with its gradient records in single
-/// precision, 461-486 B and 569 B), an upper bound on all of them by 17-49%.
+/// precision, 461-486 B and 569 B, measured with 60-byte records before
+/// their fields' scales added 8 B), an upper bound on all of them by 17-49%.
 /// It is 450 B of particle state and work arrays, plus 2 B per entry of the
 /// neighbour lists (1.25 B stored, and what a rebuild's growing rows and the
 /// allocator add), which hold the neighbours inside the support enlarged by
